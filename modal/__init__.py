@@ -1,0 +1,6 @@
+"""Mode shapes of slender bodies: analytic families and their finite-element twins."""
+
+from modal.modeset import FAMILIES, Invariants, ModeSet, family_kind, gauss_rule
+from modal.analytic import analytic_modes
+
+__all__ = ["FAMILIES", "Invariants", "ModeSet", "analytic_modes", "family_kind", "gauss_rule"]

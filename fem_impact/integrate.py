@@ -1,0 +1,105 @@
+"""Integration driver: adaptive steps, switching events located on the dense output.
+
+The right-hand side depends on which contacts are active (γ_k > 0). After every step the
+driver samples each switching function γ_k on the step's interpolant, finds the earliest
+sign change, locates it with a bracketing root finder, and restarts the method from the
+event state with the new active set. Sampling inside the step (not only at its ends)
+catches brief re-contacts that begin and end within one step. Methods are SciPy's
+`OdeSolver` classes chosen by name; a faster method only has to follow that interface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau
+from scipy.optimize import brentq
+
+METHODS = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
+SAMPLES_PER_STEP = 6
+
+
+@dataclass
+class Trajectory:
+    times: list = field(default_factory=list)        # step ends, s
+    states: list = field(default_factory=list)
+    segments: list = field(default_factory=list)     # (t0, t1, interpolant, active)
+    events: list = field(default_factory=list)       # (t, index, +1 start / -1 end, state)
+    steps: int = 0
+    rhs_evaluations: int = 0
+    end_reason: str = ""
+
+    def sample(self, t):
+        """States at times t (within the run) from the dense output, shape (len(t), n)."""
+        t = np.atleast_1d(t)
+        starts = np.array([s[0] for s in self.segments])
+        idx = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.segments) - 1)
+        return np.array([self.segments[i][2](ti) for i, ti in zip(idx, t)])
+
+
+def _first_switch(interp, t0, t1, switching, active):
+    """Earliest (t, k) in (t0, t1] where switching function k leaves its active side."""
+    ts = np.linspace(t0, t1, SAMPLES_PER_STEP + 1)
+    values = np.array([switching(interp(t)) for t in ts])       # (samples, contacts)
+    wrong = np.where(np.asarray(active), values < 0.0, values > 0.0)
+    wrong[0] = False
+    hits = np.argwhere(wrong)
+    if len(hits) == 0:
+        return None
+    j = hits[:, 0].min()
+    best = None
+    for k in hits[hits[:, 0] == j, 1]:
+        g = lambda t, k=k: switching(interp(t))[k]
+        lo = ts[j - 1]
+        t = brentq(g, lo, ts[j], xtol=1e-15 * max(1.0, abs(ts[j])), rtol=1e-15) if g(lo) != 0 else lo
+        t = max(t, ts[0] + 1e-16 * max(1.0, abs(ts[0])))
+        if best is None or t < best[0]:
+            best = (t, int(k))
+    return best
+
+
+def integrate(rhs, switching, y0, t_end, *, method="DOP853", rtol=1e-10, atol=1e-12,
+              max_step=np.inf, initially_active, stop=None) -> Trajectory:
+    """Integrate y' = rhs(y, active) from t = 0 to t_end with contact switching.
+
+    switching(y) -> array of γ_k; initially_active: tuple of bools; stop(t, y, active,
+    trajectory) -> reason string to end the run early, or None.
+    """
+    solver_class = METHODS[method]
+    traj = Trajectory(times=[0.0], states=[np.array(y0, dtype=float)])
+    t, y, active = 0.0, np.array(y0, dtype=float), tuple(initially_active)
+    while True:
+        fun = lambda _t, yy, a=active: rhs(yy, a)
+        solver = solver_class(fun, t, y, t_end, rtol=rtol, atol=atol, max_step=max_step)
+        restart = False
+        while solver.status == "running":
+            message = solver.step()
+            if solver.status == "failed":
+                raise RuntimeError(f"integration failed at t = {solver.t:.6g} s: {message}")
+            traj.steps += 1
+            interp = solver.dense_output()
+            found = _first_switch(interp, solver.t_old, solver.t, switching, active)
+            if found is not None:
+                t, k = found
+                y = interp(t)
+                flipped = list(active)
+                flipped[k] = not flipped[k]
+                traj.events.append((t, k, 1 if flipped[k] else -1, y.copy()))
+                traj.segments.append((solver.t_old, t, interp, active))
+                traj.times.append(t)
+                traj.states.append(y.copy())
+                active, restart = tuple(flipped), True
+                break
+            traj.segments.append((solver.t_old, solver.t, interp, active))
+            traj.times.append(solver.t)
+            traj.states.append(solver.y.copy())
+            reason = stop(solver.t, solver.y, active, traj) if stop else None
+            if reason:
+                traj.end_reason = reason
+                traj.rhs_evaluations += solver.nfev
+                return traj
+        traj.rhs_evaluations += solver.nfev
+        if not restart:
+            traj.end_reason = "time limit"
+            return traj

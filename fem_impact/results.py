@@ -1,0 +1,184 @@
+"""The result of a run: e, post-impact state, contact figures, energy balance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fem_impact.bodies import FlexibleModel
+from fem_impact.contact import hertz_force
+from fem_impact.restitution import (kinematic_restitution, normal_relative_velocity,
+                                    rigid_model, rigid_velocities)
+from fem_impact.rigid_equivalent import (angular_momentum, energy_balance, linear_momentum,
+                                         reference_point_velocity, rigid_equivalent_velocity)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    scene: str
+    e: float
+    e_reference_velocities: float
+    contacts: dict                   # per contact: e, intervals, peak force ...
+    bodies: dict                     # per body: velocities before/after
+    energy: dict                     # final energy terms, J, and the initial total
+    energy_error: float
+    conservation: dict
+    effects: tuple
+    effects_omitted: tuple
+    modes: dict
+    solver: dict
+    wall_time_s: float
+    system: object = field(repr=False, compare=False)
+    trajectory: object = field(repr=False, compare=False)
+    impact_index: int = 0
+
+    @property
+    def main_contact(self):
+        return self.contacts[self.system.contacts[self.impact_index].name]
+
+    def to_dict(self) -> dict:
+        main = self.main_contact
+        return {
+            "scene": self.scene, "e": self.e,
+            "e_reference_velocities": self.e_reference_velocities,
+            "impacts": main["intervals_count"],
+            "contact_duration_s": main["duration_s"],
+            "peak_force_N": main["peak_force_N"],
+            "peak_indentation_m": main["peak_indentation_m"],
+            "energy_error": self.energy_error,
+            "energy": self.energy, "conservation": self.conservation,
+            "effects": list(self.effects), "effects_omitted": list(self.effects_omitted),
+            "modes": self.modes, "bodies": self.bodies, "contacts": self.contacts,
+            "solver": self.solver, "wall_time_s": self.wall_time_s,
+        }
+
+
+def _intervals(traj, k, initially):
+    starts = [0.0] if initially[k] else []
+    ends = []
+    for t, idx, direction, _ in traj.events:
+        if idx == k:
+            (starts if direction > 0 else ends).append(t)
+    return [[s, ends[j] if j < len(ends) else None] for j, s in enumerate(starts)]
+
+
+def _state_at(traj, t):
+    for te, _, _, y in traj.events:
+        if te == t:
+            return y
+    return traj.states[0] if t == 0.0 else traj.sample([t])[0]
+
+
+def _peaks(system, traj, k):
+    """Peak indentation (m) and force (N) on the dense output of the active steps."""
+    contact = system.contacts[k]
+    peak = 0.0
+    for t0, t1, interp, active in traj.segments:
+        if not active[k]:
+            continue
+        for t in np.linspace(t0, t1, 9):
+            q, _ = system.full(interp(t))
+            peak = max(peak, contact.indentation(system.models, q))
+    return peak, float(hertz_force(peak, contact.stiffness))
+
+
+def _contact_summary(system, traj, k, initially, y_end):
+    intervals = _intervals(traj, k, initially)
+    if not intervals:
+        return None
+    y_first = _state_at(traj, intervals[0][0])
+    q1, qd1 = system.full(y_first)
+    model = rigid_model(system, k, q1)
+    before = rigid_velocities(system, model, q1, qd1)
+    after = rigid_velocities(system, model, *system.full(y_end))
+    last = [iv[1] for iv in intervals if iv[1] is not None]
+    e_ref = None
+    if last:
+        q_s, qd_s = system.full(_state_at(traj, last[-1]))
+        e_ref = -_reference_normal_velocity(system, k, q1, q_s, qd_s) / normal_relative_velocity(model, before)
+    indentation, force = _peaks(system, traj, k)
+    closed = [iv for iv in intervals if iv[1] is not None]
+    return {
+        "e": kinematic_restitution(model, before, after),
+        "e_reference_velocities": e_ref,
+        "intervals": intervals, "intervals_count": len(intervals),
+        "duration_s": (closed[-1][1] - intervals[0][0]) if closed else None,
+        "time_in_contact_s": sum(iv[1] - iv[0] for iv in closed),
+        "peak_force_N": force, "peak_indentation_m": indentation,
+        "normal_velocity_before": normal_relative_velocity(model, before),
+        "normal_velocity_after": normal_relative_velocity(model, after),
+        "rigid_model": {"labels": list(model.labels), "velocity_before": before.tolist(),
+                        "velocity_after": after.tolist()},
+    }
+
+
+def _reference_normal_velocity(system, k, q_impact, q, qd):
+    """n·(v_B − v_A) with both points moving rigidly with their frames (reference velocities)."""
+    contact = system.contacts[k]
+    v = []
+    for side in (contact.a, contact.b):
+        v.append(np.zeros(2) if side.body is None else
+                 reference_point_velocity(system, side.body, q, qd, side.material or 0.0))
+    return float(contact.normal(q_impact) @ (v[1] - v[0]))
+
+
+def _conservation(system, states):
+    scene = system.scene
+    free_translation = not any(set(b.held) & {"x", "y"} for b in scene.bodies.values())
+    no_ground = all(c.a.body is not None and c.b.body is not None for c in system.contacts)
+    no_gravity = not system.effects["gravity"]
+    out = {}
+    if no_ground and no_gravity:
+        p = np.array([linear_momentum(system, *system.full(y)) for y in states])
+        axes = [j for j in range(2) if not all(set(b.held) & {("x", "y")[j]} for b in scene.bodies.values())]
+        if axes:
+            p0 = np.linalg.norm(p[0])
+            out["linear_momentum_error"] = float(np.abs(p[:, axes] - p[0, axes]).max() / p0)
+        if free_translation and not any("theta" in b.held and isinstance(system.models[i], FlexibleModel)
+                                        for i, b in enumerate(scene.bodies.values())):
+            h = np.array([angular_momentum(system, *system.full(y)) for y in states])
+            scale = max(abs(h[0]), np.linalg.norm(p[0]) * max(getattr(m, "length", 0.0) for m in system.models))
+            out["angular_momentum_error"] = float(np.abs(h - h[0]).max() / scale)
+    return out
+
+
+def summarise(system, traj, initially, wall_time) -> SimulationResult:
+    y_end = traj.states[-1]
+    contacts = {}
+    for k, c in enumerate(system.contacts):
+        summary = _contact_summary(system, traj, k, initially, y_end)
+        if summary is not None:
+            contacts[c.name] = summary
+    names = [c.name for c in system.contacts]
+    main = "impact" if "impact" in contacts else next(iter(contacts))
+    t_first = contacts[main]["intervals"][0][0]
+    last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
+    q1, qd1 = system.full(_state_at(traj, t_first))
+    q2, qd2 = system.full(y_end)
+    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else (q2, qd2)
+    bodies = {name: {
+        "velocity_before": rigid_equivalent_velocity(system, i, q1, qd1).tolist(),
+        "velocity_after": rigid_equivalent_velocity(system, i, q2, qd2).tolist(),
+        "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
+    } for i, name in enumerate(system.names)}
+    energies = [energy_balance(system, y)["total"] for y in traj.states]
+    final = energy_balance(system, y_end)
+    final["initial_total"] = energies[0]
+    modes = {m.name: [{"family": ms.family, "count": ms.count, "source": ms.source} for ms in m.modes]
+             for m in system.models if isinstance(m, FlexibleModel)}
+    scene = system.scene
+    return SimulationResult(
+        scene=scene.name, e=contacts[main]["e"],
+        e_reference_velocities=contacts[main]["e_reference_velocities"],
+        contacts=contacts, bodies=bodies, energy=final,
+        energy_error=float(np.max(np.abs(np.array(energies) - energies[0])) / abs(energies[0])),
+        conservation=_conservation(system, traj.states),
+        effects=tuple(k for k, on in system.effects.items() if on),
+        effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
+        modes=modes,
+        solver={"method": scene.solver.method, "rtol": scene.solver.rtol, "steps": traj.steps,
+                "rhs_evaluations": traj.rhs_evaluations, "end_reason": traj.end_reason,
+                "end_time_s": traj.times[-1]},
+        wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
+    )

@@ -1,0 +1,101 @@
+"""Rigid-body-equivalent velocities (Part I, model-notes §2) and the energy balance.
+
+V_RB = p/m is the velocity of the current centre of mass; ω_RB = H/I with H and I about
+the pin for a pinned body and about the centre of mass for a free one. They are the
+velocities of the rigid body carrying the same momenta.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fem_impact.bodies import J, FlexibleModel
+
+
+def _cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def rigid_equivalent_velocity(system, i, q, qd):
+    """[vx, vy, ω] of body i: centre-of-mass velocity (m/s) and ω_RB (rad/s)."""
+    model = system.models[i]
+    qs, qds = system.block(i, q), system.block(i, qd)
+    p, h, inertia, cm_offset = model.momenta(qs, qds)
+    held = system.held(i)
+    v = p / model.mass
+    if "theta" in held:
+        return np.array([v[0], v[1], 0.0])
+    if "x" in held:                       # pinned at the frame origin
+        return np.array([v[0], v[1], h / inertia])
+    h_cm = h - _cross(cm_offset, p)
+    i_cm = inertia - model.mass * cm_offset @ cm_offset
+    return np.array([v[0], v[1], h_cm / i_cm])
+
+
+def rigid_kinetic_energy(system, i, q, qd):
+    """Kinetic energy of the rigid-body-equivalent motion of body i (J)."""
+    model = system.models[i]
+    p, h, inertia, cm_offset = model.momenta(system.block(i, q), system.block(i, qd))
+    held = system.held(i)
+    if "theta" in held:
+        return 0.5 * p @ p / model.mass
+    if "x" in held:
+        return 0.5 * h * h / inertia
+    h_cm = h - _cross(cm_offset, p)
+    i_cm = inertia - model.mass * cm_offset @ cm_offset
+    return 0.5 * p @ p / model.mass + 0.5 * h_cm * h_cm / i_cm
+
+
+def linear_momentum(system, q, qd):
+    return sum(system.models[i].momenta(system.block(i, q), system.block(i, qd))[0]
+               for i in range(len(system.models)))
+
+
+def angular_momentum(system, q, qd, point=(0.0, 0.0)):
+    """Total angular momentum about a fixed point (kg·m²/s)."""
+    total = 0.0
+    for i, model in enumerate(system.models):
+        qs = system.block(i, q)
+        p, h, _, _ = model.momenta(qs, system.block(i, qd))
+        total += h + _cross(qs[:2] - np.asarray(point), p)
+    return total
+
+
+def energy_balance(system, y):
+    """Energy terms in J: rigid kinetic, vibration kinetic, strain, contact, gravity
+    potential, dissipated (modal damping) and their total."""
+    q, qd = system.full(y)
+    kinetic = 0.5 * qd @ system.mass_matrix(q) @ qd
+    rigid = sum(rigid_kinetic_energy(system, i, q, qd) for i in range(len(system.models)))
+    strain = sum(m.strain_energy(system.block(i, q)) for i, m in enumerate(system.models)
+                 if isinstance(m, FlexibleModel))
+    contact = system.contact_energy(q)
+    potential = 0.0
+    if system.effects["gravity"]:
+        for i, model in enumerate(system.models):
+            _, _, _, cm = model.momenta(system.block(i, q), system.block(i, qd))
+            potential -= model.mass * system.gravity @ (system.block(i, q)[:2] + cm)
+    terms = dict(rigid_kinetic=rigid, vibration_kinetic=kinetic - rigid, strain=strain,
+                 contact=contact, gravity_potential=potential, dissipated=float(y[-1]))
+    terms["total"] = sum(terms.values())
+    return terms
+
+
+def vibration_energy(system, i, q, qd):
+    """Energy of body i not carried by its rigid-equivalent motion (J)."""
+    model = system.models[i]
+    if not isinstance(model, FlexibleModel):
+        return 0.0
+    qs, qds = system.block(i, q), system.block(i, qd)
+    kinetic = 0.5 * qds @ model.mass_matrix(qs) @ qds
+    return kinetic - rigid_kinetic_energy(system, i, q, qd) + model.strain_energy(qs)
+
+
+def reference_point_velocity(system, i, q, qd, material):
+    """Velocity of a material point moving rigidly with body i's frame (Ṙ + θ̇ J A x̄)."""
+    model = system.models[i]
+    qs, qds = system.block(i, q), system.block(i, qd)
+    if not isinstance(model, FlexibleModel):
+        return qds[:2].copy()
+    A = np.array([[np.cos(qs[2]), -np.sin(qs[2])], [np.sin(qs[2]), np.cos(qs[2])]])
+    return qds[:2] + qds[2] * (J @ A @ np.array([material, 0.0]))

@@ -1,0 +1,111 @@
+"""What is simulated: bodies, contacts, effects and solver options as frozen dataclasses.
+
+A scene says *what* is simulated; `fem_impact.simulate` decides *how*. Scenes are read
+from TOML (built-in names or files) by `load_scene`, which validates every field.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional, Union
+
+EFFECTS = ("rotation_dependent_inertia", "quadratic_velocity",
+           "deformation_dependent_inertia", "gravity", "modal_damping")
+
+
+@dataclass(frozen=True)
+class ModeSpec:
+    """`bodies.NAME.modes`: which elastic modes describe the body's deformation."""
+    family: str
+    count: int
+    source: str = "analytic"          # "analytic" | "fe"
+    damping_ratio: float = 0.0        # modal damping ζ, dimensionless
+    element: Optional[str] = None     # FE only: "P1", "P2", "hermite", ...
+    elements: Optional[int] = None    # FE only: uniform mesh with this many elements
+    mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path)
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """A rigid body; its reference point is its centre of mass (m, kg, rad, s)."""
+    name: str
+    mass: float
+    moment_of_inertia: float          # about the centre of mass, kg·m²; 0 for a point
+    position: tuple                   # centre of mass at t=0, m
+    angle: float
+    velocity: tuple                   # m/s
+    angular_velocity: float           # rad/s
+    held: tuple                       # held reference coordinates among "x","y","theta"
+    youngs_modulus: Optional[float] = None
+    poisson_ratio: float = 0.3
+
+
+@dataclass(frozen=True)
+class FlexibleBody:
+    """A uniform slender body; its frame origin is the material end x = 0.
+
+    `velocity` is that of the frame origin and `angular_velocity` the rigid rotation at
+    t = 0 (the body starts undeformed and at rest relative to its frame).
+    """
+    name: str
+    length: float                     # m
+    area: float                       # m²
+    density: float                    # kg/m³
+    youngs_modulus: float             # Pa
+    second_moment_of_area: Optional[float]   # m⁴, bending only
+    modes: ModeSpec
+    axial_modes: Optional[ModeSpec]   # extra axial set on a beam (optional)
+    position: tuple                   # frame origin at t=0, m
+    angle: float                      # frame angle at t=0, rad
+    velocity: tuple
+    angular_velocity: float
+    held: tuple
+    moment_of_inertia: Optional[float] = None   # override of ρA L³/3 about x=0, kg·m²
+    poisson_ratio: float = 0.3
+
+    @property
+    def mass_per_length(self) -> float:
+        return self.density * self.area
+
+    @property
+    def mass(self) -> float:
+        return self.density * self.area * self.length
+
+    @property
+    def mode_specs(self) -> tuple:
+        return (self.modes,) + ((self.axial_modes,) if self.axial_modes else ())
+
+
+Body = Union[RigidBody, FlexibleBody]
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A point of body A meets a point (or flat) of body B along normal n (A → B)."""
+    name: str
+    bodies: tuple                     # (A, B); "ground" for a fixed stop
+    normal: tuple                     # unit vector from A into B, global at t=0
+    stiffness: float                  # K_h, N/m^1.5
+    position: Optional[float]         # material coordinate on the flexible body, m
+    surface: str = "point"            # "point": n fixed in space; "flat": n turns with B
+    ground_point: Optional[tuple] = None
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    method: str = "DOP853"
+    rtol: float = 1e-10
+    time_limit: Optional[float] = None    # s; default from the contact time scale
+    max_step: Optional[float] = None      # s
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    description: str
+    bodies: dict
+    contacts: dict
+    gravity: tuple = (0.0, 0.0)
+    effects: dict = field(default_factory=lambda: {k: "auto" for k in EFFECTS})
+    solver: SolverSpec = SolverSpec()
+    source: str = ""

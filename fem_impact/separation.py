@@ -1,0 +1,89 @@
+"""When are the bodies separated for good?
+
+After a contact ends the gap may close again only through vibration: the contact point's
+deviation δ from its rigid-body-equivalent motion is a linear functional cᵀq of the modal
+coordinates, bounded by Cauchy–Schwarz as |n·δ| ≤ √(cᵀK⁻¹c) · √(2 E_vib), with E_vib the
+body's energy beyond its rigid-equivalent motion (conserved in free flight). So once the
+gap exceeds twice the sum of these bounds (with a margin) while the rigid-equivalent
+motion separates the contact points, no re-contact can occur while that motion lasts.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fem_impact.bodies import FlexibleModel, rotation
+from fem_impact.restitution import normal_relative_velocity, rigid_model, rigid_velocities
+from fem_impact.rigid_equivalent import vibration_energy
+
+MARGIN = 1.2
+
+
+def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float) -> np.ndarray:
+    """(2, n) local deviation of material point x from the rigid projection, per mode."""
+    A0 = rotation(theta0)
+    fields, at_x = [], []
+    for k, coord in enumerate(("x", "y")):
+        if coord not in held:
+            a = A0.T[:, k]
+            fields.append(("t", a))
+    if "theta" not in held:
+        fields.append(("r", None))
+    if not fields:
+        return model.shape_matrix(x)
+    gram = np.zeros((len(fields), len(fields)))
+    proj = np.zeros((len(fields), model.n))
+    for r, (kr, ar) in enumerate(fields):
+        proj[r] = ar @ model.sbar if kr == "t" else model.m_theta_f
+        at_x.append(ar if kr == "t" else np.array([0.0, x]))
+        for s, (ks, as_) in enumerate(fields):
+            if kr == ks == "t":
+                gram[r, s] = model.mass * ar @ as_
+            elif kr == ks == "r":
+                gram[r, s] = model.inertia_origin
+            else:
+                a = ar if kr == "t" else as_
+                gram[r, s] = a[1] * model.first_moment0
+    coeff = np.linalg.solve(gram, proj)
+    return model.shape_matrix(x) - np.array(at_x).T @ coeff
+
+
+class SeparationCheck:
+    """Callable stop criterion for `fem_impact.integrate.integrate`."""
+
+    def __init__(self, system):
+        self.system = system
+        self.sides = []          # per contact: list of (body index, deviation, K⁻¹)
+        for contact in system.contacts:
+            sides = []
+            for side in (contact.a, contact.b):
+                model = None if side.body is None else system.models[side.body]
+                if isinstance(model, FlexibleModel):
+                    dev = deviation_shapes(model, system.held(side.body), side.material,
+                                           system.theta0[side.body])
+                    sides.append((side.body, dev, np.linalg.inv(model.k_ff)))
+            self.sides.append(sides)
+
+    def bound(self, k, q, qd) -> float:
+        """Largest possible |normal deviation| of contact k's points from rigid motion (m)."""
+        n = self.system.contacts[k].normal(q)
+        total = 0.0
+        for i, dev, k_inv in self.sides[k]:
+            c = (rotation(self.system.block(i, q)[2]).T @ n) @ dev
+            energy = max(vibration_energy(self.system, i, q, qd), 0.0)
+            total += np.sqrt(c @ k_inv @ c * 2.0 * energy)
+        return total
+
+    def __call__(self, t, y, active, trajectory):
+        if any(active) or not any(e[2] < 0 for e in trajectory.events):
+            return None
+        system = self.system
+        q, qd = system.full(y)
+        gaps = -system.indentations(y)
+        for k in range(len(system.contacts)):
+            model = rigid_model(system, k, q)
+            if normal_relative_velocity(model, rigid_velocities(system, model, q, qd)) <= 0.0:
+                return None
+            if gaps[k] <= 2.0 * MARGIN * self.bound(k, q, qd) + 1e-12:
+                return None
+        return "separated for good"

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK45, Radau
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 METHODS = {"DOP853": DOP853, "RK45": RK45, "Radau": Radau, "BDF": BDF, "LSODA": LSODA}
 SAMPLES_PER_STEP = 6
@@ -38,24 +38,51 @@ class Trajectory:
         return np.array([self.segments[i][2](ti) for i, ti in zip(idx, t)])
 
 
+def _peak(g, lo, hi):
+    """(t, g) at the maximum of g on [lo, hi], refined on the interpolant."""
+    found = minimize_scalar(lambda t: -g(t), bounds=(lo, hi), method="bounded",
+                            options={"xatol": 1e-14 * max(1.0, abs(hi))})
+    return found.x, -found.fun
+
+
+def _bracket(g, ts, values, active):
+    """(lo, hi) around the first place where g leaves its side (> 0 while active), or None.
+
+    Besides sign changes at the samples, a sampled γ that peaks between samples is refined
+    to its maximum, so an overlap that begins and ends between two samples is still found.
+    """
+    wrong = values[1:] < 0.0 if active else values[1:] > 0.0
+    if wrong.any():
+        j = int(np.argmax(wrong)) + 1
+        lo, hi = ts[j - 1], ts[j]
+        if active and g(lo) < 0.0:          # restarted on a root: the overlap lies inside
+            t_max, g_max = _peak(g, lo, hi)
+            return (t_max, hi) if g_max > 0.0 else (lo, lo)
+        return lo, hi
+    if not active:
+        j = int(np.argmax(values))
+        if 0 < j < len(ts) - 1:
+            t_max, g_max = _peak(g, ts[j - 1], ts[j + 1])
+            if g_max > 0.0:
+                return ts[j - 1], t_max
+    return None
+
+
 def _first_switch(interp, t0, t1, switching, active):
     """Earliest (t, k) in (t0, t1] where switching function k leaves its active side."""
     ts = np.linspace(t0, t1, SAMPLES_PER_STEP + 1)
     values = np.array([switching(interp(t)) for t in ts])       # (samples, contacts)
-    wrong = np.where(np.asarray(active), values < 0.0, values > 0.0)
-    wrong[0] = False
-    hits = np.argwhere(wrong)
-    if len(hits) == 0:
-        return None
-    j = hits[:, 0].min()
     best = None
-    for k in hits[hits[:, 0] == j, 1]:
+    for k in range(values.shape[1]):
         g = lambda t, k=k: switching(interp(t))[k]
-        lo = ts[j - 1]
-        t = brentq(g, lo, ts[j], xtol=1e-15 * max(1.0, abs(ts[j])), rtol=1e-15) if g(lo) != 0 else lo
+        bracket = _bracket(g, ts, values[:, k], active[k])
+        if bracket is None:
+            continue
+        lo, hi = bracket
+        t = lo if lo == hi or g(lo) == 0 else brentq(g, lo, hi, xtol=1e-15 * max(1.0, abs(hi)), rtol=1e-15)
         t = max(t, ts[0] + 1e-16 * max(1.0, abs(ts[0])))
         if best is None or t < best[0]:
-            best = (t, int(k))
+            best = (t, k)
     return best
 
 

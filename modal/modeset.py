@@ -138,9 +138,10 @@ def invariants_by_quadrature(evaluator, length: float, max_wavenumber: float, or
     x, w = gauss_rule(length, max_wavenumber)
     phi = evaluator(x, 0)
     dphi = evaluator(x, order) if order else phi
+    gram, stiff = (phi * w) @ phi.T, (dphi * w) @ dphi.T
     return Invariants(
         integral=phi @ w,
         first_moment=phi @ (w * x),
-        gram=(phi * w) @ phi.T,
-        stiffness_gram=(dphi * w) @ dphi.T,
+        gram=0.5 * (gram + gram.T),          # exactly symmetric, as a mass matrix must be
+        stiffness_gram=0.5 * (stiff + stiff.T),
     )

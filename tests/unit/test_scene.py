@@ -1,0 +1,96 @@
+"""Scene loading, overrides and the error messages for bad input."""
+
+import pytest
+
+import fem_impact
+from fem_impact import SceneError, load_scene
+
+BUILTINS = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
+
+
+def test_builtins_listed_and_load():
+    assert set(BUILTINS) <= set(fem_impact.builtin_scenes())
+    for name in BUILTINS:
+        scene = load_scene(name)
+        assert "impact" in scene.contacts
+
+
+def test_derived_quantities_come_from_the_body():
+    rod = load_scene("axial-free").bodies["rod"]
+    assert rod.mass == pytest.approx(4.0, rel=1e-12)
+    beam = load_scene("transverse-free").bodies["beam"]
+    assert beam.moment_of_inertia is None          # I_O derived: ρA L³/3
+    assert beam.mass_per_length * beam.length**3 / 3 == pytest.approx(0.2 * 0.25**2 / 3)
+
+
+def test_override_parses_toml_values():
+    scene = load_scene("axial-free", ["bodies.rod.modes.count=60", "solver.method=RK45",
+                                      'bodies.rod.modes.family="bar-clamped-free"'])
+    assert scene.bodies["rod"].modes.count == 60
+    assert scene.bodies["rod"].modes.family == "bar-clamped-free"
+    assert scene.solver.method == "RK45"
+
+
+def test_scene_file(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text("""
+[bodies.ball]
+mass = 0.1
+youngs_modulus = 2e11
+velocity = [1.0, 0.0]
+[bodies.bar]
+length = 1.0
+area = 1e-4
+density = 7800
+youngs_modulus = 2e11
+held = ["y", "theta"]
+position = [0.001, 0.0]
+modes = { family = "bar-free-free", count = 5 }
+[contacts.impact]
+bodies = ["ball", "bar"]
+position = 0.0
+radius = 0.01
+""")
+    scene = load_scene(str(path))
+    assert scene.name == "mine"
+    assert scene.contacts["impact"].stiffness > 0   # from E, ν of both sides and R
+    result = fem_impact.simulate(scene)
+    assert 0 < result.e <= 1
+
+
+@pytest.mark.parametrize("override, field, words", [
+    (["bodies.rod.lenght=2"], "bodies.rod.lenght", "did you mean 'length'"),
+    (["bodies.rod.length=-1"], "bodies.rod.length", "positive"),
+    (["bodies.rod.length='long'"], "bodies.rod.length", "number"),
+    (["bodies.striker.mass=0"], "bodies.striker.mass", "positive"),
+    (["bodies.rod.youngs_modulus=0"], "bodies.rod.youngs_modulus", "positive"),
+    (['bodies.rod.modes.family="bar-pinned"'], "bodies.rod.modes.family", "one of"),
+    (["bodies.rod.modes.count=0"], "bodies.rod.modes.count", "at least 1"),
+    (["contacts.impact.position=2.0"], "contacts.impact.position", "off the body"),
+    (['contacts.impact.bodies=["striker", "wall"]'], "contacts.impact.bodies", "no body"),
+    (["contacts.impact.normal=[0, 0]"], "contacts.impact.normal", "non-zero"),
+    (["bodies.rod.velocity=[0, 1]"], "bodies.rod.velocity", "held"),
+    (['solver.method="Euler"'], "solver.method", "DOP853"),
+])
+def test_bad_input_names_the_field(override, field, words):
+    with pytest.raises(SceneError) as info:
+        load_scene("axial-free", override)
+    assert info.value.field == field
+    assert words in str(info.value)
+
+
+def test_unknown_scene():
+    with pytest.raises(SceneError, match="built-ins"):
+        load_scene("no-such-scene")
+
+
+def test_rounded_inertia_makes_mass_matrix_indefinite():
+    """model-notes §5: I_O = 4.16e-3 < ρAL³/3 with ≥ 5 cantilever modes is indefinite."""
+    scene = load_scene("transverse-rigid", ["bodies.beam.moment_of_inertia=4.16e-3"])
+    with pytest.raises(SceneError, match="not positive definite") as info:
+        fem_impact.simulate(scene)
+    assert info.value.field == "bodies.beam.moment_of_inertia"
+    # with few modes the same rounded value is still admissible
+    few = load_scene("transverse-rigid", ["bodies.beam.moment_of_inertia=4.16e-3",
+                                          "bodies.beam.modes.count=2"])
+    assert 0 < fem_impact.simulate(few).e < 1

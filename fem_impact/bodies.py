@@ -22,6 +22,7 @@ from fem_impact.scene import FlexibleBody, ModeSpec, RigidBody
 
 J = np.array([[0.0, -1.0], [1.0, 0.0]])
 _EYE2 = np.eye(2)
+_ZERO2 = np.zeros(2)
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -128,14 +129,20 @@ class FlexibleModel:
         Q_v = [A (θ̇² c − 2θ̇ J S̄ q̇),  −2θ̇ (s_x + M_ff q)ᵀq̇,  θ̇² (s_x + M_ff q) − 2θ̇ G q̇]
         """
         qf = q[3:]
-        A = rotation(q[2] if rotation_terms else theta0)
-        c = self.first_moment(qf, deformation)
-        m_q = self.m_ff @ qf if deformation else None
+        theta = q[2] if rotation_terms else theta0
+        co, si = math.cos(theta), math.sin(theta)
+        # 2-vectors in plain floats: numpy's per-call cost dominates at this size
+        sq = self.sbar @ qf if deformation else _ZERO2
+        cx, cy = self.first_moment0 + sq[0], sq[1]
         M = self._constant_mass.copy()
-        M[:2, 2] = M[2, :2] = A @ (J @ c)
-        M[:2, 3:] = A @ self.sbar
-        M[3:, :2] = M[:2, 3:].T
+        M[0, 2] = M[2, 0] = -co * cy - si * cx          # A J c
+        M[1, 2] = M[2, 1] = -si * cy + co * cx
+        asb = self._rotated_sbar(co, si)
+        M[:2, 3:] = asb
+        M[3:, :2] = asb.T
+        m_q = None
         if deformation:
+            m_q = self.m_ff @ qf
             M[2, 2] += (2 * self.s_x + m_q) @ qf
             if self.coupled:
                 M[2, 3:] = M[3:, 2] = self.m_theta_f + self.gyro @ qf
@@ -143,13 +150,20 @@ class FlexibleModel:
             return M, None
         qdf, w = qd[3:], qd[2]
         moment = self.s_x + m_q if deformation else self.s_x
+        sqd = self.sbar @ qdf
+        fx = w * w * cx + 2.0 * w * sqd[1]              # θ̇² c − 2θ̇ J S̄ q̇, then A(...)
+        fy = w * w * cy - 2.0 * w * sqd[0]
         q_v = np.empty(self.ndof)
-        q_v[:2] = A @ (w * w * c - 2.0 * w * (J @ (self.sbar @ qdf)))
+        q_v[0] = co * fx - si * fy
+        q_v[1] = si * fx + co * fy
         q_v[2] = -2.0 * w * moment @ qdf
         q_v[3:] = w * w * moment
         if self.coupled:
             q_v[3:] -= 2.0 * w * (self.gyro @ qdf)
         return M, q_v
+
+    def _rotated_sbar(self, co, si):
+        return np.array([co * self.sbar[0] - si * self.sbar[1], si * self.sbar[0] + co * self.sbar[1]])
 
     def mass_matrix(self, q, deformation=True, rotation_terms=True, theta0=0.0):
         return self.inertia(q, None, deformation, rotation_terms, theta0)[0]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.contact import hertz_force
@@ -71,15 +72,21 @@ def _state_at(traj, t):
 
 
 def _peaks(system, traj, k):
-    """Peak indentation (m) and force (N) on the dense output of the active steps."""
+    """Peak indentation (m) and force (N): the largest step-end value, refined on the
+    dense output of the two steps around it."""
     contact = system.contacts[k]
-    peak = 0.0
-    for t0, t1, interp, active in traj.segments:
-        if not active[k]:
-            continue
-        for t in np.linspace(t0, t1, 9):
-            q, _ = system.full(interp(t))
-            peak = max(peak, contact.indentation(system.models, q))
+    gamma = lambda y: contact.indentation(system.models, system.full(y)[0])
+    active = [j for j, seg in enumerate(traj.segments) if seg[3][k]]
+    if not active:
+        return 0.0, 0.0
+    ends = [gamma(traj.segments[j][2](traj.segments[j][1])) for j in active]
+    best = int(np.argmax(ends))
+    peak = ends[best]
+    for j in active[max(best - 1, 0):best + 2]:
+        t0, t1, interp, _ = traj.segments[j]
+        found = minimize_scalar(lambda t: -gamma(interp(t)), bounds=(t0, t1), method="bounded",
+                                options={"xatol": 1e-12 * max(t1, 1e-30)})
+        peak = max(peak, -found.fun)
     return peak, float(hertz_force(peak, contact.stiffness))
 
 

@@ -94,7 +94,7 @@ class Contact:
 @dataclass(frozen=True)
 class SolverSpec:
     method: str = "DOP853"
-    rtol: float = 1e-10
+    rtol: float = 1e-9
     time_limit: Optional[float] = None    # s; default from the contact time scale
     max_step: Optional[float] = None      # s
 

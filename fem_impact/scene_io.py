@@ -125,7 +125,7 @@ def _solver(t: dict) -> SolverSpec:
     from fem_impact.integrate import METHODS
     f.check_keys(t, {"method", "rtol", "time_limit", "max_step"}, "solver")
     opt = lambda k: None if t.get(k) is None else f.number(t[k], f"solver.{k}", positive=True)
-    rtol = f.number(t.get("rtol", 1e-10), "solver.rtol", positive=True)
+    rtol = f.number(t.get("rtol", SolverSpec.rtol), "solver.rtol", positive=True)
     if not 1e-14 <= rtol <= 1e-3:
         raise SceneError("solver.rtol", f"must lie between 1e-14 and 1e-3, got {rtol}")
     return SolverSpec(method=f.choice(t.get("method", "DOP853"), "solver.method", tuple(METHODS)),

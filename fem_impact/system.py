@@ -12,6 +12,7 @@ from functools import cached_property
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg.lapack import dposv
 
 from fem_impact.bodies import FlexibleModel, flexible_model, rigid_model, rotation
 from fem_impact.contact import hertz_energy, hertz_force
@@ -59,18 +60,24 @@ class System:
     def held(self, i):
         return self.scene.bodies[self.names[i]].held
 
+    @cached_property
+    def _plan(self):
+        """Per body: its slice, model, whether flexible, whether θ moves (fixed per scene)."""
+        return tuple((slice(o, o + m.ndof), m, isinstance(m, FlexibleModel),
+                      "theta" not in self.held(i), self.theta0[i])
+                     for i, (o, m) in enumerate(zip(self.offsets, self.models)))
+
     def _inertia(self, q, qd=None):
         """Assembled full M and (with qd) the quadratic-velocity forces of all bodies."""
         N = q.shape[0]
         M, q_v = np.zeros((N, N)), np.zeros(N)
         eff = self.effects
-        for i, model in enumerate(self.models):
-            s = slice(self.offsets[i], self.offsets[i] + model.ndof)
-            if isinstance(model, FlexibleModel):
-                turning = qd is not None and eff["quadratic_velocity"] and "theta" not in self.held(i)
-                M[s, s], qv = model.inertia(q[s], qd[s] if turning else None,
-                                            eff["deformation_dependent_inertia"],
-                                            eff["rotation_dependent_inertia"], self.theta0[i])
+        deformation, rotation_terms = eff["deformation_dependent_inertia"], eff["rotation_dependent_inertia"]
+        quadratic = qd is not None and eff["quadratic_velocity"]
+        for s, model, flexible, turning, theta0 in self._plan:
+            if flexible:
+                M[s, s], qv = model.inertia(q[s], qd[s] if quadratic and turning else None,
+                                            deformation, rotation_terms, theta0)
                 if qv is not None:
                     q_v[s] = qv
             else:
@@ -84,9 +91,8 @@ class System:
         """Elastic, damping, gravity and contact generalized forces (full coordinates)."""
         Q = np.zeros(q.shape[0])
         eff = self.effects
-        for i, model in enumerate(self.models):
-            s = slice(self.offsets[i], self.offsets[i] + model.ndof)
-            if isinstance(model, FlexibleModel):
+        for s, model, flexible, _, _ in self._plan:
+            if flexible:
                 Q[s][3:] += model.elastic_force(q[s], qd[s], eff["modal_damping"])
             if eff["gravity"]:
                 Q[s] += model.gravity_force(q[s], self.gravity)
@@ -107,7 +113,10 @@ class System:
         else:
             M, q_v = self._inertia(q, qd)
             Q = self.applied_forces(q, qd, active) + q_v
-            qdd = np.linalg.solve(M[self.free_block], Q[free])
+            _, qdd, info = dposv(M[self.free_block], Q[free])
+            if info != 0:
+                raise RuntimeError(f"mass matrix lost positive definiteness (LAPACK info {info}); "
+                                   "reduce the mode count or use the free attachment")
         return np.concatenate([y[self.nfree:2 * self.nfree], qdd, [self.dissipation_rate(qd)]])
 
     def dissipation_rate(self, qd):
@@ -126,6 +135,22 @@ class System:
 
     def contact_energy(self, q):
         return sum(float(hertz_energy(c.indentation(self.models, q), c.stiffness)) for c in self.contacts)
+
+    def stiffness_matrix(self):
+        """Reduced modal stiffness (N/m), zero on the reference coordinates."""
+        N = len(self.q_base)
+        K = np.zeros((N, N))
+        for i, model in enumerate(self.models):
+            if isinstance(model, FlexibleModel):
+                s = slice(self.offsets[i] + 3, self.offsets[i] + model.ndof)
+                K[s, s] = model.k_ff
+        return K[self.free_block]
+
+    def linear_part(self):
+        """Modes of (M(q₀), K) in the reduced coordinates, for exponential methods."""
+        from fem_impact.exponential import LinearPart
+        return LinearPart.from_matrices(self.mass_matrix(self.q_base)[self.free_block],
+                                        self.stiffness_matrix())
 
     def initial_state(self):
         return np.concatenate([self.q_base[self.free], self.qd_base[self.free], [0.0]])

@@ -2,5 +2,6 @@
 
 from modal.modeset import FAMILIES, Invariants, ModeSet, family_kind, gauss_rule
 from modal.analytic import analytic_modes
+from modal.fe import fe_modes
 
-__all__ = ["FAMILIES", "Invariants", "ModeSet", "analytic_modes", "family_kind", "gauss_rule"]
+__all__ = ["FAMILIES", "Invariants", "ModeSet", "analytic_modes", "family_kind", "fe_modes", "gauss_rule"]

@@ -1,0 +1,140 @@
+"""`fem-impact modes`: FE mode sets against the analytic families, as a table or JSON.
+
+    fem-impact modes FAMILY [--count N] [--length L] [--elements N] [--element P2]
+                            [--mesh FILE] [--json]
+    fem-impact modes SCENE  [...]     # every flexible body of a built-in scene
+
+Registered through the entry-point group "fem_impact.commands" (`register`).
+Bad input: a message on stderr and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from modal.modeset import FAMILIES
+
+SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the `modes` subcommand to the fem-impact CLI's subparsers."""
+    parser = subparsers.add_parser(
+        "modes", help="cross-validate FE mode sets against the analytic families",
+        description="Frequencies, MAC and shape errors of FE modes against the analytic "
+                    "family, and fitted convergence rates of the frequencies.")
+    parser.add_argument("target", metavar="FAMILY|SCENE",
+                        help=f"a mode family ({', '.join(FAMILIES)}) or a built-in scene "
+                             f"({', '.join(SCENES)})")
+    parser.add_argument("--count", type=int, default=None,
+                        help="number of elastic modes (default 30, or the scene's)")
+    parser.add_argument("--length", type=float, default=None,
+                        help="body length in m (default 1, or the scene's)")
+    parser.add_argument("--elements", type=int, default=None,
+                        help="uniform mesh with this many elements (default: enough for "
+                             "the mode count)")
+    parser.add_argument("--element", default=None,
+                        help="P1, P2, ... for bars (default P2); hermite for beams")
+    parser.add_argument("--mesh", default=None,
+                        help="a 1D line mesh file, or a name under meshes/")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.set_defaults(handler=run_modes)
+    return parser
+
+
+def scene_mode_specs(scene_name: str) -> list[dict]:
+    """Mode requests of every flexible body of a scene: family, count, length (+ FE options).
+
+    Needs `fem_impact.load_scene(name)`; raises ValueError if it is unavailable or the
+    scene lacks the expected attributes (body.modes.family, body.modes.count, body.length).
+    """
+    try:
+        import fem_impact
+        scene = fem_impact.load_scene(scene_name)
+    except (ImportError, AttributeError) as exc:
+        raise ValueError(f"scene {scene_name!r}: cannot load scenes, fem_impact.load_scene is "
+                         f"unavailable ({exc})") from exc
+    except Exception as exc:  # SceneError and friends: report, don't crash
+        raise ValueError(f"scene {scene_name!r}: {exc}") from exc
+    bodies = getattr(scene, "bodies", None)
+    if bodies is None:
+        raise ValueError(f"scene {scene_name!r} has no bodies attribute")
+    items = bodies.items() if hasattr(bodies, "items") else ((getattr(b, "name", str(i)), b)
+                                                              for i, b in enumerate(bodies))
+    specs = []
+    for name, body in items:
+        if getattr(body, "modes", None) is None:
+            continue                                   # a rigid body
+        for key in ("modes", "axial_modes"):
+            spec = getattr(body, key, None)
+            if spec is None:
+                continue
+            try:
+                specs.append({"body": name, "path": f"bodies.{name}.{key}",
+                              "family": spec.family, "count": int(spec.count),
+                              "length": float(body.length),
+                              "element": getattr(spec, "element", None),
+                              "elements": getattr(spec, "elements", None),
+                              "mesh": getattr(spec, "mesh", None)})
+            except AttributeError as exc:
+                raise ValueError(f"scene {scene_name!r}, body {name!r}: expected "
+                                 f"body.{key}.family, .count and body.length ({exc})") from exc
+    if not specs:
+        raise ValueError(f"scene {scene_name!r} has no flexible body with modes")
+    return specs
+
+
+def _requests(args) -> list[dict]:
+    options = {"element": args.element, "elements": args.elements, "mesh": args.mesh}
+    if args.target in FAMILIES:
+        return [{"path": args.target, "family": args.target,
+                 "count": 30 if args.count is None else args.count,
+                 "length": 1.0 if args.length is None else args.length, **options}]
+    if args.target in SCENES:
+        specs = scene_mode_specs(args.target)
+        for spec in specs:
+            spec.update({k: v for k, v in options.items() if v is not None})
+            if args.count is not None:
+                spec["count"] = args.count
+            if args.length is not None:
+                spec["length"] = args.length
+        return specs
+    raise ValueError(f"unknown family or scene {args.target!r}: use a family "
+                     f"({', '.join(FAMILIES)}) or a scene ({', '.join(SCENES)})")
+
+
+def run_modes(args) -> int:
+    """Handler of `fem-impact modes`: prints the report(s); 0 on success, 2 on bad input."""
+    from compare.crossval import family_report, format_report
+
+    try:
+        reports = []
+        for spec in _requests(args):
+            try:
+                report = family_report(spec["family"], spec["count"], spec["length"],
+                                       spec["element"], spec["elements"], spec["mesh"])
+            except ValueError as exc:
+                raise ValueError(f"{spec['path']}: {exc}") from exc
+            reports.append({"path": spec["path"], **report})
+    except ValueError as exc:
+        print(f"fem-impact modes: error: {exc}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(reports[0] if len(reports) == 1 else reports, indent=2))
+    else:
+        print("\n\n".join(f"[{r['path']}]\n{format_report(r)}" for r in reports))
+    return 0
+
+
+def main(argv=None) -> int:
+    """Stand-alone entry (python -m compare.modes_cli ...), same as `fem-impact modes`."""
+    parser = argparse.ArgumentParser(prog="fem-impact")
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

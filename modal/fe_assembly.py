@@ -1,0 +1,182 @@
+"""Weak forms, elements and assembly of 1-D bar and Euler–Bernoulli beam problems.
+
+Weak forms (unit coefficients; multiply by ρA, EA or EI):
+
+    mass               ∫ u v dx          (ρA u v)
+    axial_stiffness    ∫ u' v' dx        (EA u' v')
+    bending_stiffness  ∫ w'' v'' dx      (EI w'' v'')
+
+Elements by name: 'P1', 'P2' (skfem ElementLineP1/P2), 'P3'..'P8' (ElementLinePp, a
+hierarchical Legendre element) for bars; 'hermite' (ElementLineHermite, DOFs 'u', 'u_x')
+for beams.
+
+The stiffness matrix is also kept in factored form K = GᵀG, G the strain (u' or w'') of
+each basis function at each quadrature point times √(weight). Products Φᵀ K Φ formed from
+the assembled K cancel down to round-off of ε·λ_max, which is 1e-5 of the first beam
+eigenvalue at 160 Hermite elements; (GΦ)ᵀ(GΦ) is a sum of squares and keeps ~1e-12.
+
+Pitfall: ElementLineHermite (an ElementGlobal) caches its inverse Vandermonde matrices on
+the element *instance* at the first use; reusing one instance on another mesh fails or
+gives wrong basis functions. `make_element` returns a fresh instance every call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import (BilinearForm, CellBasis, ElementLineHermite, ElementLineP1,
+                   ElementLineP2, ElementLinePp)
+from skfem.helpers import dd, ddot, dot, grad
+
+from modal.modeset import family_kind
+
+MAX_LAGRANGE_ORDER = 8
+DEFAULT_ELEMENT = {"axial": "P2", "bending": "hermite"}
+
+
+@BilinearForm
+def mass(u, v, w):
+    """∫ u v dx (unit ρA)."""
+    return u * v
+
+
+@BilinearForm
+def axial_stiffness(u, v, w):
+    """∫ u' v' dx (unit EA)."""
+    return dot(grad(u), grad(v))
+
+
+@BilinearForm
+def bending_stiffness(u, v, w):
+    """∫ w'' v'' dx (unit EI)."""
+    return ddot(dd(u), dd(v))
+
+
+def element_names(kind: str) -> list[str]:
+    """Element names a family of `kind` ('axial' or 'bending') can use."""
+    if kind == "bending":
+        return ["hermite"]
+    return [f"P{p}" for p in range(1, MAX_LAGRANGE_ORDER + 1)]
+
+
+def normalise_element(element, family: str) -> str:
+    """Canonical element name for `family` ('P2', 'hermite', ...); ValueError otherwise."""
+    kind = family_kind(family)
+    if element is None:
+        return DEFAULT_ELEMENT[kind]
+    if not isinstance(element, str):
+        raise ValueError(f"element must be a string, one of {', '.join(element_names(kind))}; "
+                         f"got {element!r}")
+    name = element.strip()
+    name = "hermite" if name.lower() == "hermite" else name.upper()
+    if name in element_names(kind):
+        return name
+    other = "bending" if kind == "axial" else "axial"
+    if name in element_names(other):
+        need = ("an axial family needs Lagrange (P1, P2, ...)" if kind == "axial"
+                else "a bending family needs C1 (hermite)")
+        raise ValueError(f"element {element!r} cannot be used for {family!r}: {need} "
+                         f"elements; set element to one of {', '.join(element_names(kind))}")
+    raise ValueError(f"unknown element {element!r}: for {family!r} use one of "
+                     f"{', '.join(element_names(kind))}")
+
+
+def make_element(name: str):
+    """A fresh skfem element instance for a canonical name (see module docstring)."""
+    if name == "hermite":
+        return ElementLineHermite()
+    order = int(name[1:])
+    return {1: ElementLineP1, 2: ElementLineP2}.get(order, lambda: ElementLinePp(order))()
+
+
+def element_degree(name: str) -> int:
+    """Polynomial degree of the element on each line element."""
+    return 3 if name == "hermite" else int(name[1:])
+
+
+def make_basis(mesh, name: str) -> CellBasis:
+    """CellBasis of `mesh` with the named element (quadrature exact for M and K)."""
+    return CellBasis(mesh, make_element(name), intorder=2 * element_degree(name))
+
+
+def strain_order(family: str) -> int:
+    """Derivative order in the strain energy: 1 for bars, 2 for beams."""
+    return 1 if family_kind(family) == "axial" else 2
+
+
+def assemble(basis: CellBasis, family: str):
+    """(M, K): sparse mass and stiffness matrices for unit ρA and unit EA/EI."""
+    form = axial_stiffness if strain_order(family) == 1 else bending_stiffness
+    return mass.assemble(basis).tocsr(), form.assemble(basis).tocsr()
+
+
+def strain_factor(basis: CellBasis, order: int) -> sp.csr_matrix:
+    """G with K = GᵀG: row (element, quadrature point), column DOF; order 1 or 2."""
+    ne, nq = basis.dx.shape
+    rows = np.broadcast_to(np.arange(ne * nq).reshape(ne, nq), (basis.Nbfun, ne, nq))
+    cols = np.broadcast_to(basis.element_dofs[:, :, None], (basis.Nbfun, ne, nq))
+    root = np.sqrt(basis.dx)
+    vals = np.array([(b[0].grad[0] if order == 1 else b[0].hess[0, 0]) * root
+                     for b in basis.basis])
+    return sp.csr_matrix((vals.ravel(), (rows.ravel(), cols.ravel())), shape=(ne * nq, basis.N))
+
+
+def held_dofs(basis: CellBasis, family: str) -> np.ndarray:
+    """DOFs held at x = 0: clamp holds 'u' (and 'u_x' for a beam), pin holds 'u' only."""
+    if family.endswith("free-free"):
+        return np.array([], dtype=np.int64)
+    at_zero = basis.get_dofs(lambda x: np.isclose(x[0], 0.0))
+    return np.asarray(at_zero.all(["u"]) if family == "beam-pinned-free" else at_zero.all())
+
+
+def rigid_count(family: str) -> int:
+    """Number of rigid-body (zero-frequency) modes of the family."""
+    return {"bar-free-free": 1, "beam-free-free": 2, "beam-pinned-free": 1}.get(family, 0)
+
+
+def interpolant(basis: CellBasis, f, df) -> np.ndarray:
+    """DOF vector of the FE interpolant of f(x) (derivative df(x)) in the space.
+
+    Hermite: nodal values u = f and u_x = f' (an L2 projection would carry the round-off
+    of the ill-conditioned Hermite mass matrix, ~ε·N², into curvatures ~1/h²). Lagrange:
+    L2 projection, exact for the polynomials 1 and x used here.
+    """
+    if basis.elem.dofnames[:2] == ["u", "u_x"]:
+        x = basis.mesh.p[0]
+        out = np.zeros(basis.N)
+        out[basis.nodal_dofs[0]] = f(x)
+        out[basis.nodal_dofs[1]] = df(x)
+        return out
+    return basis.project(lambda x: f(x[0]))
+
+
+def one(x):
+    """f(x) = 1."""
+    return np.ones_like(x)
+
+
+def zero(x):
+    """f(x) = 0."""
+    return np.zeros_like(x)
+
+
+constant = (one, zero)
+linear = (lambda x: x, one)
+
+
+def rigid_fields(basis: CellBasis, family: str, length: float, mass_matrix) -> np.ndarray:
+    """Known rigid-body fields as columns, M-orthonormal with (1/L) rᵀ M r = 1.
+
+    bar free-free: translation; beam pinned-free: rotation about the pin, x;
+    beam free-free: translation and rotation about the midpoint, x − L/2.
+    """
+    fields = {"bar-free-free": [constant],
+              "beam-free-free": [constant, (lambda x: x - 0.5 * length, one)],
+              "beam-pinned-free": [(lambda x: x, one)]}.get(family, [])
+    columns = []
+    for f, df in fields:
+        r = interpolant(basis, f, df)
+        for q in columns:
+            r = r - q * (q @ (mass_matrix @ r)) / length
+        columns.append(r / np.sqrt(r @ (mass_matrix @ r) / length))
+    return np.array(columns).T.reshape(basis.N, len(columns))

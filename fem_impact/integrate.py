@@ -89,6 +89,35 @@ def _first_switch(interp, t0, t1, switching, active):
     return best
 
 
+def _hermite(t0, t1, y0, y1, f0, f1):
+    """Cubic Hermite interpolant of a step from its end values and slopes (no evaluations)."""
+    h = t1 - t0
+
+    def at(t):
+        s = (t - t0) / h
+        h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
+        h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
+        return h00 * y0 + h10 * h * f0 + h01 * y1 + h11 * h * f1
+
+    return at
+
+
+def _step_interpolant(solver, y_old, f_old, switching, active):
+    """(interpolant, first switch) for the step just taken.
+
+    Explicit Runge–Kutta steps are screened with the free cubic Hermite interpolant; the
+    method's own dense output (three extra evaluations for DOP853) is built only when the
+    screen finds a switch, and the switch is then located on it.
+    """
+    f_new = getattr(solver, "f", None)
+    if f_old is not None and f_new is not None and isinstance(solver, (DOP853, RK45)):
+        cheap = _hermite(solver.t_old, solver.t, y_old, solver.y, f_old, f_new)
+        if _first_switch(cheap, solver.t_old, solver.t, switching, active) is None:
+            return cheap, None
+    interp = solver.dense_output()
+    return interp, _first_switch(interp, solver.t_old, solver.t, switching, active)
+
+
 def _guarded(rhs, y, active):
     """rhs with overflow silenced: a trial stage that overflows yields a non-finite error
     estimate, which the Runge–Kutta step control rejects and retries with a smaller step."""
@@ -111,14 +140,15 @@ def integrate(rhs, switching, y0, t_end, *, method="DOP853", rtol=1e-10, atol=1e
     while True:
         fun = lambda _t, yy, a=active: _guarded(rhs, yy, a)
         solver = solver_class(fun, t, y, t_end, rtol=rtol, atol=atol, max_step=max_step, **extra)
+        y_old, f_old = solver.y, getattr(solver, "f", None)
         restart = False
         while solver.status == "running":
             message = solver.step()
             if solver.status == "failed":
                 raise RuntimeError(f"integration failed at t = {solver.t:.6g} s: {message}")
             traj.steps += 1
-            interp = solver.dense_output()
-            found = _first_switch(interp, solver.t_old, solver.t, switching, active)
+            interp, found = _step_interpolant(solver, y_old, f_old, switching, active)
+            y_old, f_old = solver.y, getattr(solver, "f", None)
             if found is not None:
                 t, k = found
                 y = interp(t)

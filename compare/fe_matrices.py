@@ -14,26 +14,14 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import spsolve
 from skfem import Basis, BilinearForm, ElementLineHermite, ElementLineP1, ElementLineP2, MeshLine
-from skfem.helpers import dd, ddot, dot, grad
+from skfem.helpers import dot, grad
 
 from compare.reference_problems import AxialImpact, PendulumImpact
+from modal.fe_assembly import axial_stiffness as _bar_stiffness
+from modal.fe_assembly import bending_stiffness as _beam_stiffness
+from modal.fe_assembly import mass as _mass
 
 BAR_ELEMENTS = {1: ElementLineP1, 2: ElementLineP2}
-
-
-@BilinearForm
-def _mass(u, v, w):
-    return u * v
-
-
-@BilinearForm
-def _bar_stiffness(u, v, w):
-    return dot(grad(u), grad(v))
-
-
-@BilinearForm
-def _beam_stiffness(u, v, w):
-    return ddot(dd(u), dd(v))
 
 
 @BilinearForm

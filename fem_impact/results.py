@@ -130,23 +130,28 @@ def _reference_normal_velocity(system, k, q_impact, q, qd):
     return float(contact.normal(q_impact) @ (v[1] - v[0]))
 
 
+def _holds_rotation(system, i):
+    """A held θ with rotational inertia exerts a reaction torque (point masses have none)."""
+    model = system.models[i]
+    return "theta" in system.held(i) and (isinstance(model, FlexibleModel) or model.inertia > 0)
+
+
 def _conservation(system, states):
-    scene = system.scene
-    free_translation = not any(set(b.held) & {"x", "y"} for b in scene.bodies.values())
-    no_ground = all(c.a.body is not None and c.b.body is not None for c in system.contacts)
-    no_gravity = not system.effects["gravity"]
+    """Relative drift of the momenta the scene conserves: no ground, no gravity, and no
+    held coordinate along the component (a hold exerts a reaction)."""
+    if system.effects["gravity"] or any(c.a.body is None or c.b.body is None for c in system.contacts):
+        return {}
+    held = [set(system.held(i)) for i in range(len(system.models))]
     out = {}
-    if no_ground and no_gravity:
-        p = np.array([linear_momentum(system, *system.full(y)) for y in states])
-        axes = [j for j in range(2) if not all(set(b.held) & {("x", "y")[j]} for b in scene.bodies.values())]
-        if axes:
-            p0 = np.linalg.norm(p[0])
-            out["linear_momentum_error"] = float(np.abs(p[:, axes] - p[0, axes]).max() / p0)
-        if free_translation and not any("theta" in b.held and isinstance(system.models[i], FlexibleModel)
-                                        for i, b in enumerate(scene.bodies.values())):
-            h = np.array([angular_momentum(system, *system.full(y)) for y in states])
-            scale = max(abs(h[0]), np.linalg.norm(p[0]) * max(getattr(m, "length", 0.0) for m in system.models))
-            out["angular_momentum_error"] = float(np.abs(h - h[0]).max() / scale)
+    p = np.array([linear_momentum(system, *system.full(y)) for y in states])
+    axes = [j for j, axis in enumerate(("x", "y")) if not any(axis in h for h in held)]
+    if axes:
+        out["linear_momentum_error"] = float(np.abs(p[:, axes] - p[0, axes]).max() / np.linalg.norm(p[0]))
+    if not any(h & {"x", "y"} for h in held) and not any(_holds_rotation(system, i) for i in range(len(held))):
+        h = np.array([angular_momentum(system, *system.full(y)) for y in states])
+        lever = max(getattr(m, "length", 0.0) for m in system.models)
+        scale = max(abs(h[0]), np.linalg.norm(p[0]) * lever)
+        out["angular_momentum_error"] = float(np.abs(h - h[0]).max() / scale)
     return out
 
 

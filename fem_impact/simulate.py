@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 
-from fem_impact.contact import hertz_contact_time, hertz_force
+from fem_impact.contact import hertz_contact_time
 from fem_impact.errors import SceneError
 from fem_impact.integrate import integrate
 from fem_impact.restitution import (effective_mass, normal_relative_velocity, rigid_model,

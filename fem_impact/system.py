@@ -14,7 +14,7 @@ import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 from scipy.linalg.lapack import dposv
 
-from fem_impact.bodies import FlexibleModel, flexible_model, rigid_model, rotation
+from fem_impact.bodies import FlexibleModel, flexible_model, rigid_model
 from fem_impact.contact import hertz_energy, hertz_force
 from fem_impact.contact_geometry import ContactModel, Side
 from fem_impact.errors import SceneError

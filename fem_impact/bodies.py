@@ -119,7 +119,8 @@ class FlexibleModel:
         c = np.array([self.first_moment0, 0.0])
         return c + self.sbar @ q if deformation else c
 
-    def inertia(self, q, qd=None, deformation=True, rotation_terms=True, theta0=0.0):
+    def inertia(self, q, qd=None, deformation=True, rotation_terms=True, theta0=0.0,
+                translating=True):
         """Full (3+n) mass matrix M(q) and, if qd is given, the quadratic-velocity vector
         Q_v (Coriolis and centrifugal forces, nonzero only while θ moves); model-notes §1.
 
@@ -127,6 +128,8 @@ class FlexibleModel:
              [sym,      I_O + 2 s_xᵀq + qᵀM_ff q,  m_θf + G q   ],
              [sym,      sym,                   M_ff         ]],   c = x̄-moment + S̄ q
         Q_v = [A (θ̇² c − 2θ̇ J S̄ q̇),  −2θ̇ (s_x + M_ff q)ᵀq̇,  θ̇² (s_x + M_ff q) − 2θ̇ G q̇]
+
+        translating=False (X and Y held) skips the rows of X and Y, which are eliminated.
         """
         qf = q[3:]
         theta = q[2] if rotation_terms else theta0
@@ -135,11 +138,12 @@ class FlexibleModel:
         sq = self.sbar @ qf if deformation else _ZERO2
         cx, cy = self.first_moment0 + sq[0], sq[1]
         M = self._constant_mass.copy()
-        M[0, 2] = M[2, 0] = -co * cy - si * cx          # A J c
-        M[1, 2] = M[2, 1] = -si * cy + co * cx
-        asb = self._rotated_sbar(co, si)
-        M[:2, 3:] = asb
-        M[3:, :2] = asb.T
+        if translating:
+            M[0, 2] = M[2, 0] = -co * cy - si * cx      # A J c
+            M[1, 2] = M[2, 1] = -si * cy + co * cx
+            asb = self._rotated_sbar(co, si)
+            M[:2, 3:] = asb
+            M[3:, :2] = asb.T
         m_q = None
         if deformation:
             m_q = self.m_ff @ qf
@@ -150,12 +154,13 @@ class FlexibleModel:
             return M, None
         qdf, w = qd[3:], qd[2]
         moment = self.s_x + m_q if deformation else self.s_x
-        sqd = self.sbar @ qdf
-        fx = w * w * cx + 2.0 * w * sqd[1]              # θ̇² c − 2θ̇ J S̄ q̇, then A(...)
-        fy = w * w * cy - 2.0 * w * sqd[0]
-        q_v = np.empty(self.ndof)
-        q_v[0] = co * fx - si * fy
-        q_v[1] = si * fx + co * fy
+        q_v = np.zeros(self.ndof)
+        if translating:
+            sqd = self.sbar @ qdf
+            fx = w * w * cx + 2.0 * w * sqd[1]          # θ̇² c − 2θ̇ J S̄ q̇, then A(...)
+            fy = w * w * cy - 2.0 * w * sqd[0]
+            q_v[0] = co * fx - si * fy
+            q_v[1] = si * fx + co * fy
         q_v[2] = -2.0 * w * moment @ qdf
         q_v[3:] = w * w * moment
         if self.coupled:

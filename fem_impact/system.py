@@ -64,7 +64,8 @@ class System:
     def _plan(self):
         """Per body: its slice, model, whether flexible, whether θ moves (fixed per scene)."""
         return tuple((slice(o, o + m.ndof), m, isinstance(m, FlexibleModel),
-                      "theta" not in self.held(i), self.theta0[i])
+                      "theta" not in self.held(i), self.theta0[i],
+                      not {"x", "y"} <= set(self.held(i)))
                      for i, (o, m) in enumerate(zip(self.offsets, self.models)))
 
     def _inertia(self, q, qd=None):
@@ -74,10 +75,10 @@ class System:
         eff = self.effects
         deformation, rotation_terms = eff["deformation_dependent_inertia"], eff["rotation_dependent_inertia"]
         quadratic = qd is not None and eff["quadratic_velocity"]
-        for s, model, flexible, turning, theta0 in self._plan:
+        for s, model, flexible, turning, theta0, translating in self._plan:
             if flexible:
                 M[s, s], qv = model.inertia(q[s], qd[s] if quadratic and turning else None,
-                                            deformation, rotation_terms, theta0)
+                                            deformation, rotation_terms, theta0, translating)
                 if qv is not None:
                     q_v[s] = qv
             else:
@@ -91,7 +92,7 @@ class System:
         """Elastic, damping, gravity and contact generalized forces (full coordinates)."""
         Q = np.zeros(q.shape[0])
         eff = self.effects
-        for s, model, flexible, _, _ in self._plan:
+        for s, model, flexible, *_ in self._plan:
             if flexible:
                 Q[s][3:] += model.elastic_force(q[s], qd[s], eff["modal_damping"])
             if eff["gravity"]:

@@ -1,0 +1,308 @@
+"""VTK export of mode shapes and impacts: `.vtu` files written with meshio, a `.pvd` collection.
+
+Layout written by `write_impact_vtk(result, DIR)` (scene name `S`, sanitised):
+
+    DIR/S.pvd                  ParaView collection: one DataSet per frame, with its time (s)
+    DIR/S/frame_0000.vtu ...   one unstructured grid per frame, all bodies together
+
+Every frame holds each flexible body as a polyline of line cells through `points` material
+points x = 0..L and each rigid body as one vertex cell at its centre of mass, in global
+coordinates (m, z = 0). Point data (SI units):
+
+    displacement          (n, 3) m    current position − position at t = 0 of the same
+                                      material point (rigid motion + elastic deformation)
+    elastic_displacement  (n, 3) m    the elastic part alone, A(θ)·u(x), in global axes
+    velocity              (n, 3) m/s  absolute velocity of the material point
+    axial_strain, axial_stress (Pa = E·u')          if a body has axial modes
+    curvature (1/m), bending_moment (N·m = EI·w'')  if a body has bending modes
+    material_coordinate   m           x along the body (0 for a rigid body)
+    body_id               int         index of the body in the scene (also as cell data)
+
+Strain-like arrays are NaN on rigid bodies (not defined there). Field data of every frame:
+`time` (s), `contact_force` (N, one entry per contact in scene order), and one array per
+body `body:NAME` = [body_id] and per contact `contact:NAME` = [its index in contact_force].
+meshio 5.3 reads field data but does not write it, so it is added to the XML here.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import tempfile
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import meshio
+import numpy as np
+
+from fem_impact.bodies import FlexibleModel, rotation
+from fem_impact.contact import hertz_force
+from fem_impact.errors import SceneError
+from fem_impact.history import body_field, sample_times
+
+
+# ----------------------------------------------------------------------------- helpers
+def _validate_count(name, value, minimum):
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def _vec3(a2):
+    """(n, 2) -> (n, 3) with z = 0."""
+    a2 = np.atleast_2d(np.asarray(a2, float))
+    return np.column_stack([a2, np.zeros(len(a2))])
+
+
+def _field_data_xml(field_data):
+    arrays = []
+    for name, values in field_data.items():
+        values = np.atleast_1d(np.asarray(values))
+        kind = "Int32" if np.issubdtype(values.dtype, np.integer) else "Float64"
+        text = " ".join(str(int(v)) if kind == "Int32" else repr(float(v)) for v in values)
+        arrays.append(f'<DataArray type="{kind}" Name={quoteattr(str(name))} '
+                      f'NumberOfTuples="{len(values)}" format="ascii">{text}</DataArray>')
+    return "<FieldData>" + "".join(arrays) + "</FieldData>"
+
+
+def _write_vtu(path, mesh, field_data=None):
+    """meshio's VTU writer, plus a <FieldData> block (meshio does not write field data)."""
+    meshio.write(str(path), mesh, file_format="vtu")
+    if field_data:
+        text = Path(path).read_text(encoding="utf-8")
+        marker = "<UnstructuredGrid>"
+        if marker not in text:
+            raise RuntimeError(f"unexpected VTU layout from meshio in {path}")
+        text = text.replace(marker, marker + _field_data_xml(field_data), 1)
+        Path(path).write_text(text, encoding="utf-8")
+
+
+def _line_cells(offset, count):
+    j = np.arange(offset, offset + count - 1)
+    return np.column_stack([j, j + 1])
+
+
+# ----------------------------------------------------------------------------- mode shapes
+def mode_arrays(modes, x, scale):
+    """Point data of `write_modes_vtu` for material points x (m): dict name -> array."""
+    axial = modes.kind == "axial"
+    phi, dphi = modes.shape(x, 0), modes.shape(x, 1)
+    data = {}
+    for i in range(modes.count):
+        vec = np.zeros((len(x), 3))
+        vec[:, 0 if axial else 1] = scale * phi[i]
+        data[f"displacement_mode_{i + 1}"] = vec
+        data[f"shape_mode_{i + 1}"] = phi[i].copy()
+        if axial:
+            data[f"strain_mode_{i + 1}"] = dphi[i].copy()
+    if not axial:
+        ddphi = modes.shape(x, 2)
+        for i in range(modes.count):
+            data[f"slope_mode_{i + 1}"] = dphi[i].copy()
+            data[f"curvature_mode_{i + 1}"] = ddphi[i].copy()
+    return data
+
+
+def default_mode_scale(modes) -> float:
+    """Displayed modal amplitude of `write_modes_vtu`: 0.1·L (m) per unit of φ."""
+    return 0.1 * modes.length
+
+
+def write_modes_vtu(modes, path, points=201, scale=None) -> Path:
+    """Write the mode shapes of a ModeSet (analytic or FE) as one .vtu file.
+
+    The body is a polyline of `points` material points x = 0..L on the global x axis
+    (z = 0). Point data per mode i = 1..count:
+
+      displacement_mode_i  3-vector, m: scale·φ_i(x), along x for axial (bar) modes and
+                           along y for bending (beam) modes. `scale` (m) is the modal
+                           coordinate displayed, q_i = scale; default 0.1·L, so with
+                           the unit-modal-mass normalisation ((1/L)∫φ² = 1, |φ| ≤ ~2) the
+                           largest displacement is ~0.1–0.2 L: "warp by vector" at
+                           factor 1 shows the shape.
+      shape_mode_i         φ_i(x), dimensionless, unscaled
+      strain_mode_i        φ_i'(x) in 1/m (axial modes)
+      slope_mode_i, curvature_mode_i   φ_i' (1/m) and φ_i'' (1/m²) (bending modes)
+
+    Field data: `scale` (m), `wavenumbers` (β_i), `length` (m). Written atomically
+    (temporary file + rename). Returns the path.
+    """
+    points = _validate_count("points", points, 2)
+    scale = default_mode_scale(modes) if scale is None else float(scale)
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"path: {str(path)!r} is a directory; give a .vtu file name")
+    if not path.parent.is_dir():
+        raise ValueError(f"path: the directory {str(path.parent)!r} does not exist")
+    x = np.linspace(0.0, modes.length, points)
+    mesh = meshio.Mesh(_vec3(np.column_stack([x, np.zeros_like(x)])),
+                       [("line", _line_cells(0, points))],
+                       point_data=mode_arrays(modes, x, scale))
+    field = {"scale": [scale], "wavenumbers": np.asarray(modes.wavenumbers, float),
+             "length": [modes.length]}
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        _write_vtu(tmp, mesh, field)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+# ----------------------------------------------------------------------------- impact frames
+def _body_points(result, i, y, y0, x):
+    """Positions, displacement, elastic displacement, velocity, strain, curvature of body i."""
+    system = result.system
+    name, model = system.names[i], system.models[i]
+    pos, vel, strain, curv = body_field(result, name, y, x)
+    pos0 = body_field(result, name, y0, x)[0]
+    elastic = np.zeros_like(pos)
+    if isinstance(model, FlexibleModel):
+        qs = system.block(i, system.full(y)[0])
+        rigid = qs[:2, None] + rotation(qs[2]) @ np.vstack([x, np.zeros_like(x)])
+        elastic = pos - rigid.T
+    return pos, pos - pos0, elastic, vel, strain, curv
+
+
+def frame_meshes(result, times, points=101):
+    """(meshio.Mesh, field data) per time in `times` (s); see the module docstring."""
+    system = result.system
+    bodies = system.scene.bodies
+    flexible = [isinstance(m, FlexibleModel) for m in system.models]
+    kinds = {k for m, f in zip(system.models, flexible) if f for k in m.kinds}
+    y0 = result.trajectory.states[0]
+    states = result.trajectory.sample(np.asarray(times, float))
+    base_fields = {f"body:{n}": [i] for i, n in enumerate(system.names)}
+    base_fields.update({f"contact:{c.name}": [k] for k, c in enumerate(system.contacts)})
+    out = []
+    for t, y in zip(times, states):
+        cols = {k: [] for k in ("points", "displacement", "elastic_displacement", "velocity",
+                                "axial_strain", "axial_stress", "curvature", "bending_moment",
+                                "material_coordinate", "body_id")}
+        cells, cell_ids, offset = [], [], 0
+        for i, name in enumerate(system.names):
+            body = bodies[name]
+            x = np.linspace(0.0, body.length, points) if flexible[i] else np.zeros(1)
+            pos, disp, elastic, vel, strain, curv = _body_points(result, i, y, y0, x)
+            n = len(pos)
+            for key, value in (("points", pos), ("displacement", disp),
+                               ("elastic_displacement", elastic), ("velocity", vel)):
+                cols[key].append(_vec3(value))
+            if flexible[i]:
+                ei = body.youngs_modulus * (body.second_moment_of_area or 0.0)
+                cols["axial_strain"].append(strain)
+                cols["axial_stress"].append(body.youngs_modulus * strain)
+                cols["curvature"].append(curv)
+                cols["bending_moment"].append(ei * curv)
+                cells.append(("line", _line_cells(offset, n)))
+            else:
+                for key in ("axial_strain", "axial_stress", "curvature", "bending_moment"):
+                    cols[key].append(np.full(n, np.nan))
+                cells.append(("vertex", np.array([[offset]])))
+            cols["material_coordinate"].append(x)
+            cols["body_id"].append(np.full(n, i, dtype=np.int32))
+            cell_ids.append(np.full(len(cells[-1][1]), i, dtype=np.int32))
+            offset += n
+        point_data = {k: np.concatenate(v) for k, v in cols.items() if k != "points"}
+        if "axial" not in kinds:
+            del point_data["axial_strain"], point_data["axial_stress"]
+        if "bending" not in kinds:
+            del point_data["curvature"], point_data["bending_moment"]
+        mesh = meshio.Mesh(np.concatenate(cols["points"]), cells, point_data=point_data,
+                           cell_data={"body_id": cell_ids})
+        q = system.full(y)[0]
+        forces = [float(hertz_force(c.indentation(system.models, q), c.stiffness))
+                  for c in system.contacts]
+        out.append((mesh, {"time": [float(t)], "contact_force": forces, **base_fields}))
+    return out
+
+
+def _pvd_xml(entries):
+    rows = "".join(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(f)}/>\n'
+                   for t, f in entries)
+    return ('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1" '
+            'byte_order="LittleEndian">\n  <Collection>\n' + rows + "  </Collection>\n</VTKFile>\n")
+
+
+def _check_target(directory: Path):
+    if directory.exists() and not directory.is_dir():
+        raise SceneError("--vtk", f"{str(directory)!r} exists and is not a directory; "
+                                  "give a directory (new or existing) for the VTK frames")
+    parent = directory.parent
+    if not parent.is_dir():
+        raise SceneError("--vtk", f"the parent directory {str(parent)!r} of {str(directory)!r} "
+                                  "does not exist; create it first")
+    target = directory if directory.exists() else parent
+    if not os.access(target, os.W_OK | os.X_OK):
+        raise SceneError("--vtk", f"{str(target)!r} is not writable")
+
+
+def _swap_into(tmp: Path, directory: Path, stem: str):
+    """Move tmp/stem (frames) and tmp/stem.pvd into an existing directory; the previous
+    frame folder is restored if the move fails."""
+    old = tmp / ".previous"
+    had_old = (directory / stem).exists()
+    if had_old:
+        os.rename(directory / stem, old)
+    try:
+        os.rename(tmp / stem, directory / stem)
+    except BaseException:
+        if had_old:
+            os.rename(old, directory / stem)
+        raise
+    os.replace(tmp / f"{stem}.pvd", directory / f"{stem}.pvd")
+
+
+def write_impact_vtk(result, directory, frames=100, points=101) -> Path:
+    """Write an impact as VTK frames plus a .pvd collection; returns the .pvd path.
+
+    Frames are `frames` instants uniform over the run plus the contact start/end instants
+    (`fem_impact.history.sample_times`), so there may be a few more than `frames`.
+    `points`: material points per flexible body. Layout and arrays: module docstring.
+
+    Atomic: everything is written into a temporary directory next to `directory` and
+    renamed into place at the end; on failure nothing is left behind. An existing
+    directory is kept, and only this scene's `.pvd` and frame folder are replaced. A
+    target that is a file, has no parent directory or is not writable raises SceneError
+    (a ValueError) naming `--vtk`.
+    """
+    frames = _validate_count("frames", frames, 2)
+    points = _validate_count("points", points, 2)
+    directory = Path(directory).absolute()
+    _check_target(directory)
+    stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", result.system.scene.name).strip("._") or "impact"
+    times = sample_times(result, frames)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".tmp",
+                                    dir=directory.parent))
+    except OSError as exc:
+        raise SceneError("--vtk", f"cannot write next to {str(directory)!r}: {exc}") from None
+    try:
+        (tmp / stem).mkdir()
+        entries = []
+        for k, (mesh, field) in enumerate(frame_meshes(result, times, points)):
+            name = f"{stem}/frame_{k:04d}.vtu"
+            _write_vtu(tmp / name, mesh, field)
+            entries.append((float(times[k]), name))
+        (tmp / f"{stem}.pvd").write_text(_pvd_xml(entries), encoding="utf-8")
+        if not directory.exists():
+            os.rename(tmp, directory)
+            return directory / f"{stem}.pvd"
+        _swap_into(tmp, directory, stem)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    shutil.rmtree(tmp, ignore_errors=True)
+    return directory / f"{stem}.pvd"
+
+
+def read_pvd(path):
+    """[(time s, absolute .vtu path)] of a .pvd collection, in file order."""
+    import xml.etree.ElementTree as ET
+    path = Path(path)
+    root = ET.parse(path).getroot()
+    return [(float(d.attrib.get("timestep", 0.0)), path.parent / d.attrib["file"])
+            for d in root.iter("DataSet")]

@@ -14,12 +14,13 @@ struck end of a free body), as in `modal.modeset`.
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 from skfem import MeshLine
 
-MESH_DIR = Path(__file__).resolve().parent.parent / "meshes"
+MESH_DIR = Path(str(resources.files("modal.meshes")))
 MESH_SUFFIXES = (".vtk", ".vtu", ".msh", ".xdmf")
 _TOL = 1e-9  # relative tolerance on coordinates (of the body length)
 

@@ -92,6 +92,9 @@ def main(argv=None) -> int:
     except RuntimeError as exc:
         print(f"fem-impact: simulation failed: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:          # output piped into `head` and the like
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,254 @@
+"""Running, caching and showing progress of the many simulations of a convergence study.
+
+`run_scene(scene, overrides, cache)` -> `ModeRun`, simulated or taken from the cache.
+A run's key is a hash of the validated scene (every field, the overrides applied) and the
+fem-impact version, so a cached e is reused only for an identical scene. `RunCache` keeps
+the runs in one JSON file, written atomically (temp file, then replace).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+from fem_impact import load_scene, simulate
+from fem_impact.scene import FlexibleBody
+
+
+def flexible_body(scene) -> str:
+    """Name of the scene's (first) flexible body; ValueError if it has none."""
+    for name, body in scene.bodies.items():
+        if isinstance(body, FlexibleBody):
+            return name
+    raise ValueError(f"scene {scene.name!r} has no flexible body: nothing to converge")
+
+
+@dataclass(frozen=True)
+class ModeRun:
+    """One simulation of a convergence study (e dimensionless, wall time s)."""
+    count: int
+    e: float
+    wall_time_s: float
+    energy_error: float
+    steps: int
+    source: str
+    element: str | None
+    elements: int | None
+    rtol: float
+    method: str
+    key: str
+    e_spread: float | None = None     # max − min of e read after the last separation
+    cached: bool = False
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def _version() -> str:
+    try:
+        return version("fem-impact")
+    except PackageNotFoundError:          # pragma: no cover - not installed
+        return "unknown"
+
+
+def scene_key(scene) -> str:
+    """Hash of a validated scene (repr of the frozen dataclasses, source excluded)."""
+    text = repr((scene.bodies, scene.contacts, scene.gravity, scene.effects, scene.solver,
+                 _version()))
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+class RunCache:
+    """Runs by scene key, optionally backed by a JSON file (`path`); `save()` writes it."""
+
+    def __init__(self, path=None):
+        self.path = None if path is None else Path(path)
+        self.runs = {}
+        if self.path is not None and self.path.is_file():
+            try:
+                data = json.loads(self.path.read_text())
+                self.runs = dict(data.get("runs", {}))
+            except (OSError, ValueError):
+                self.runs = {}            # unreadable cache: start afresh, overwrite on save
+
+    def get(self, key):
+        return self.runs.get(key)
+
+    def put(self, key, record: dict):
+        self.runs[key] = record
+
+    def save(self, path=None):
+        """Write the runs (merged with what the file holds now, so concurrent studies
+        sharing a file keep each other's runs)."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            return
+        if target.is_file():
+            try:
+                self.runs = {**json.loads(target.read_text()).get("runs", {}), **self.runs}
+            except (OSError, ValueError):
+                pass
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".cache-", suffix=".json")
+        with os.fdopen(fd, "w") as fh:
+            json.dump({"version": _version(), "runs": self.runs}, fh, indent=1)
+        os.replace(tmp, target)
+
+
+def run_scene(scene, overrides, cache: RunCache | None = None):
+    """Simulate `scene` with `overrides` (or reuse the cached run); returns a ModeRun."""
+    resolved = load_scene(scene, list(overrides))
+    key = scene_key(resolved)
+    record = cache.get(key) if cache is not None else None
+    if record is not None:
+        return ModeRun(**{**record, "cached": True})
+    result = simulate(resolved)
+    spec = resolved.bodies[flexible_body(resolved)].modes
+    element, elements = fe_space(spec)
+    run = ModeRun(count=spec.count, e=float(result.e), wall_time_s=float(result.wall_time_s),
+                  energy_error=float(result.energy_error), steps=int(result.solver["steps"]),
+                  source=spec.source, element=element, elements=elements,
+                  rtol=resolved.solver.rtol, method=resolved.solver.method, key=key,
+                  e_spread=post_separation_spread(result))
+    if cache is not None:
+        record = run.to_dict()
+        record.pop("cached")
+        cache.put(key, record)
+    return run
+
+
+def post_separation_spread(result) -> float:
+    """max − min of e evaluated at every step state after the last separation (and at the
+    end). The rigid-body-equivalent velocities are constant there only if the body's
+    momenta and its deformed inertia are: ω_RB = H/I(q) follows the vibration through I(q),
+    so e depends on the instant it is read by this much."""
+    from fem_impact.restitution import normal_relative_velocity, rigid_model, rigid_velocities
+    system, traj = result.system, result.trajectory
+    main = result.main_contact
+    ends = [iv[1] for iv in main["intervals"] if iv[1] is not None]
+    if not ends:
+        return 0.0
+    t_first = main["intervals"][0][0]
+    y_first = next((y for t, _, _, y in traj.events if t == t_first), traj.states[0])
+    model = rigid_model(system, result.impact_index, system.full(y_first)[0])
+    before = main["normal_velocity_before"]
+    values = [result.e] + [-normal_relative_velocity(model, rigid_velocities(system, model,
+                                                                         *system.full(y))) / before
+                           for t, y in zip(traj.times, traj.states) if t > ends[-1]]
+    return float(max(values) - min(values))
+
+
+def _worker(scene, overrides):
+    try:
+        return run_scene(scene, overrides).to_dict(), None
+    except Exception as exc:     # reported to the parent, which reruns to raise it there
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
+    """Fill `cache` with the runs of `tasks` [(scene, overrides), ...] not yet in it, on
+    `jobs` processes (BLAS limited to one thread each: two multi-threaded BLAS processes
+    on two cores run ~15x slower). Returns the error messages of failed tasks (the caller
+    reruns those to raise or handle them). Larger mode counts are started first."""
+    todo, seen = [], set()
+    for scene, overrides in tasks:
+        key = scene_key(load_scene(scene, list(overrides)))
+        if cache.get(key) is None and key not in seen:
+            seen.add(key)
+            todo.append((scene, list(overrides)))
+    todo.sort(key=lambda t: -max([_count(o) for o in t[1]] + [0]))
+    errors = []
+    if not todo:
+        return errors
+    bar = ProgressBar(len(todo), f"{len(todo)} runs on {jobs} process(es)") if progress else None
+
+    def done(task, record, error):
+        if record is not None:
+            record.pop("cached", None)
+            cache.put(record["key"], record)
+            cache.save()
+        else:
+            errors.append(f"{task[0]} {' '.join(task[1])}: {error}")
+        if bar:
+            text = f"{task[0]} n={max([_count(o) for o in task[1]] + [0])}"
+            bar.update(text + (f" e={record['e']:.9f} ({record['wall_time_s']:.1f} s)"
+                               if record else " failed"))
+
+    if jobs <= 1:
+        for task in todo:
+            done(task, *_worker(*task))
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+        saved = {k: os.environ.get(k) for k in BLAS_THREADS}
+        os.environ.update({k: "1" for k in BLAS_THREADS})
+        try:
+            with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+                futures = {pool.submit(_worker, *task): task for task in todo}
+                from concurrent.futures import as_completed
+                for future in as_completed(futures):
+                    done(futures[future], *future.result())
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
+    if bar:
+        bar.close()
+    return errors
+
+
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _count(override: str) -> int:
+    path, _, value = override.partition("=")
+    return int(value) if path.endswith("modes.count") and value.strip().isdigit() else 0
+
+
+def fe_space(spec):
+    """(element name, number of elements) of an FE mode spec; (None, None) if analytic;
+    elements None for a mesh file."""
+    if spec.source != "fe":
+        return None, None
+    from modal.fe import default_elements
+    from modal.fe_assembly import normalise_element
+    element = normalise_element(spec.element, spec.family)
+    if spec.mesh:
+        return element, None
+    return element, int(spec.elements or default_elements(element, spec.count))
+
+
+class ProgressBar:
+    """A text bar on stderr: `label [#####.....] 5/13 text`. On a terminal it redraws one
+    line; otherwise (logs, CI) it prints one line per update."""
+
+    WIDTH = 24
+
+    def __init__(self, total: int, label: str, stream=None):
+        self.total, self.label, self.done = max(int(total), 1), label, 0
+        self.stream = stream or sys.stderr
+        self.start = time.perf_counter()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def update(self, text: str = ""):
+        self.done = min(self.done + 1, self.total)
+        filled = self.WIDTH * self.done // self.total
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        line = (f"{self.label} [{bar}] {self.done}/{self.total} "
+                f"{time.perf_counter() - self.start:6.1f} s  {text}")
+        self.stream.write(("\r" + line + "\033[K") if self.tty else line + "\n")
+        self.stream.flush()
+
+    def close(self):
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,81 @@
+"""`fem-impact report [SCENES...] [--out DIR] [--quick] [--jobs N] [--cache FILE] [--fresh]`
+
+Writes DIR/report.html (self-contained) and DIR/report.md (figures in DIR/figures/), plus
+report.json and the run cache runs.json. Default scenes: the paper's four. Registered
+through the entry-point group "fem_impact.commands" (`register`). Bad input (unknown
+scene, unusable --out, bad --jobs): a message naming the argument, exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+DEFAULT_OUT = "fem-impact-report"
+
+
+def register(subparsers) -> argparse.ArgumentParser:
+    """Add the `report` subcommand to the fem-impact CLI's subparsers."""
+    parser = subparsers.add_parser(
+        "report", help="write the validation report (HTML + Markdown)",
+        description="Paper figures, mode comparison, convergence in n and h with "
+                    "extrapolated e∞, continuum references, time histories; HTML with "
+                    "embedded figures and a Markdown twin.")
+    parser.add_argument("scenes", nargs="*", metavar="SCENE",
+                        help="built-in scene names or .toml files (default: axial-free "
+                             "axial-rigid transverse-free transverse-rigid)")
+    parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR",
+                        help=f"output directory (default {DEFAULT_OUT}); replaced atomically")
+    parser.add_argument("--quick", action="store_true",
+                        help="reduced sizes (few mode counts, coarse meshes), ~1 min per scene")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="parallel simulation processes (default 1)")
+    parser.add_argument("--cache", default=None, metavar="FILE",
+                        help="run cache to read and extend (default DIR/runs.json)")
+    parser.add_argument("--fresh", action="store_true",
+                        help="ignore cached runs and recompute everything")
+    parser.set_defaults(handler=run_report)
+    return parser
+
+
+def _error(argument, message) -> int:
+    print(f"fem-impact report: error: {argument}: {message}", file=sys.stderr)
+    return 2
+
+
+def run_report(args) -> int:
+    """Handler of `fem-impact report`: 0 on success, 2 on bad input."""
+    from compare.report import PAPER_SCENES, check_out_dir, generate_report
+    from compare.report_data import scene_data
+    from fem_impact.errors import SceneError
+
+    if args.jobs < 1:
+        return _error("--jobs", f"must be a positive integer, got {args.jobs}")
+    try:
+        check_out_dir(args.out)
+    except ValueError as exc:
+        return _error("--out", str(exc))
+    scenes = list(args.scenes) or list(PAPER_SCENES)
+    for name in scenes:
+        try:
+            scene_data(name)
+        except (SceneError, ValueError) as exc:
+            return _error(f"SCENE {name!r}", str(exc))
+    command = "fem-impact report " + " ".join(sys.argv[2:] if sys.argv[1:2] == ["report"]
+                                              else scenes)
+    paths = generate_report(scenes, args.out, quick=args.quick, jobs=args.jobs,
+                            cache_path=args.cache, reuse=not args.fresh, command=command)
+    print(f"wrote {paths['html']} and {paths['markdown']} in {paths['wall_time_s']:.1f} s")
+    return 0
+
+
+def main(argv=None) -> int:
+    """Stand-alone entry (python -m compare.report_cli ...), same as `fem-impact report`."""
+    parser = argparse.ArgumentParser(prog="fem-impact")
+    register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

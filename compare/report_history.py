@@ -1,0 +1,62 @@
+"""Time histories for the report, extended past the end of a run by free flight.
+
+A run stops once the bodies are separated for good (`fem_impact.separation`), a fraction
+of a millisecond after the impact; the paper's Figs. 7, 8, 11, 12 show the motion for
+longer. After that instant no contact force can act again, so the motion is continued by
+integrating the same equations (`system.rhs` with every contact inactive) with DOP853 at
+the run's tolerances; `fem_impact.history.history` then samples both parts alike.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from fem_impact.history import history
+from fem_impact.simulate import absolute_tolerances, time_scales
+
+
+class _Extended:
+    """Trajectory stand-in: the run's dense output up to its end, free flight after."""
+
+    def __init__(self, trajectory, free_flight, t_run):
+        self._run, self._free, self._t_run = trajectory, free_flight, t_run
+        self.events = trajectory.events
+        self.times = list(trajectory.times) + ([free_flight.t_max] if free_flight else [])
+
+    def sample(self, t):
+        t = np.atleast_1d(np.asarray(t, float))
+        out = np.empty((t.size, len(self._run.states[0])))
+        inside = t <= self._t_run
+        if inside.any():
+            out[inside] = self._run.sample(t[inside])
+        if (~inside).any():
+            out[~inside] = self._free(t[~inside]).T
+        return out
+
+
+class _ExtendedResult:
+    def __init__(self, result, trajectory):
+        self.system, self.trajectory = result.system, trajectory
+
+
+def extended_history(result, t_end: float, count: int = 600):
+    """`History` of `result` on `count` uniform times in [0, t_end] (s), plus the events;
+    beyond the end of the run the motion is continued without contact."""
+    traj = result.trajectory
+    t_run = float(traj.times[-1])
+    free = None
+    if t_end > t_run:
+        system = result.system
+        inactive = tuple(False for _ in system.contacts)
+        rtol = float(result.solver["rtol"])
+        atol = absolute_tolerances(system, rtol, *time_scales(system))   # the run's own
+        solution = solve_ivp(lambda _t, y: system.rhs(y, inactive), (t_run, t_end),
+                             traj.states[-1], method="DOP853", rtol=rtol, atol=atol,
+                             dense_output=True)
+        if not solution.success:
+            raise RuntimeError(f"free-flight continuation failed: {solution.message}")
+        free = solution.sol
+    events = [e[0] for e in traj.events if e[0] <= t_end]
+    times = np.unique(np.concatenate([np.linspace(0.0, t_end, count), events]))
+    return history(_ExtendedResult(result, _Extended(traj, free, t_run)), times)

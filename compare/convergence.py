@@ -264,10 +264,14 @@ def mesh_study(scene: str, count: int, element_counts, *, element: str | None = 
 def attachment_agreement(a: ConvergenceStudy, b: ConvergenceStudy) -> dict:
     """Do two studies (e.g. free and rigid attachment) extrapolate to the same e∞?
 
-    agree: |Δe∞| ≤ the sum of the two error estimates.
+    agree: |Δe∞| ≤ the sum of the two error estimates. frame_drift_*: the largest rotation
+    (rad) the modal coordinates of the last run carry relative to the frame; the linear
+    modal kinematics err by O(δ²) there (`fem_impact.rigid_equivalent.frame_drift`).
     """
     ea, eb = a.extrapolation, b.extrapolation
     diff = abs(ea.e_inf - eb.e_inf)
     bound = ea.error_estimate + eb.error_estimate
+    drift = lambda s: s.runs[-1].frame_drift_rad if s.runs else None
     return {"a": a.label, "b": b.label, "e_inf_a": ea.e_inf, "e_inf_b": eb.e_inf,
-            "difference": diff, "combined_error": bound, "agree": bool(diff <= bound)}
+            "difference": diff, "combined_error": bound, "agree": bool(diff <= bound),
+            "frame_drift_a": drift(a), "frame_drift_b": drift(b)}

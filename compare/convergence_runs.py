@@ -45,6 +45,7 @@ class ModeRun:
     method: str
     key: str
     e_spread: float | None = None     # max − min of e read after the last separation
+    frame_drift_rad: float | None = None   # rotation stored in the modal coordinates (max)
     cached: bool = False
 
     def to_dict(self) -> dict:
@@ -116,7 +117,8 @@ def run_scene(scene, overrides, cache: RunCache | None = None):
                   energy_error=float(result.energy_error), steps=int(result.solver["steps"]),
                   source=spec.source, element=element, elements=elements,
                   rtol=resolved.solver.rtol, method=resolved.solver.method, key=key,
-                  e_spread=post_separation_spread(result))
+                  e_spread=post_separation_spread(result),
+                  frame_drift_rad=max(b["frame_drift_rad"] for b in result.bodies.values()))
     if cache is not None:
         record = run.to_dict()
         record.pop("cached")

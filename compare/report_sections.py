@@ -120,8 +120,18 @@ def _verdict(a):
         return (f"{a['a']} and {a['b']}: yes, e∞ agree within their error estimates "
                 f"(|Δ| = {a['difference']:.2g} ≤ {a['combined_error']:.2g}).")
     floor = "within" if a["difference"] <= AGREEMENT_FLOOR else "NOT within"
-    return (f"{a['a']} and {a['b']}: no, e∞ differ by {a['difference']:.2g}, more than their "
+    text = (f"{a['a']} and {a['b']}: no, e∞ differ by {a['difference']:.2g}, more than their "
             f"combined error estimate {a['combined_error']:.2g} ({floor} {AGREEMENT_FLOOR:g}).")
+    drifts = [d for d in (a.get("frame_drift_a"), a.get("frame_drift_b")) if d is not None]
+    if drifts:
+        worst = max(drifts)
+        text += (f" The modal coordinates carry a rigid rotation of up to {a.get('frame_drift_a', 0):.2g}"
+                 f" rad ({a['a']}) and {a.get('frame_drift_b', 0):.2g} rad ({a['b']}) relative to"
+                 f" the frame. A linear modal field stores such a rotation as a transverse"
+                 f" displacement without foreshortening, which stretches the body and changes"
+                 f" its inertia by O(δ²) ≈ {worst**2:.2g}: the order of the offset. The attachment"
+                 f" whose frame follows the body (free) does not carry it.")
+    return text
 
 
 def continuum_section(data):

@@ -26,6 +26,10 @@ def format_result(result) -> str:
     for name, b in d["bodies"].items():
         lines.append(f"  {name:<15} {_vec(b['velocity_before']):<32} {_vec(b['velocity_after']):<31} "
                      f"{_vec(b['reference_velocity_after'])}")
+    drift = {n: b["frame_drift_rad"] for n, b in d["bodies"].items() if b["frame_drift_rad"] > 1e-4}
+    for name, value in drift.items():
+        lines.append(f"  note: {name}'s modal coordinates carry up to {value:.2g} rad of rigid rotation "
+                     f"(clamped frame); linear modal kinematics err by O(δ²) ≈ {value**2:.1g} there")
     e = d["energy"]
     lines.append(f"  energy (J): initial {e['initial_total']:.6g} -> rigid kinetic {e['rigid_kinetic']:.6g}, "
                  f"vibration kinetic {e['vibration_kinetic']:.6g}, strain {e['strain']:.6g}, "

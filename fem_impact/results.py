@@ -11,8 +11,9 @@ from fem_impact.bodies import FlexibleModel
 from fem_impact.contact import hertz_force
 from fem_impact.restitution import (kinematic_restitution, normal_relative_velocity,
                                     rigid_model, rigid_velocities)
-from fem_impact.rigid_equivalent import (angular_momentum, energy_balance, linear_momentum,
-                                         reference_point_velocity, rigid_equivalent_velocity)
+from fem_impact.rigid_equivalent import (angular_momentum, energy_balance, frame_drift,
+                                         linear_momentum, reference_point_velocity,
+                                         rigid_equivalent_velocity)
 
 
 @dataclass(frozen=True)
@@ -173,6 +174,7 @@ def summarise(system, traj, initially, wall_time) -> SimulationResult:
         "velocity_before": rigid_equivalent_velocity(system, i, q1, qd1).tolist(),
         "velocity_after": rigid_equivalent_velocity(system, i, q2, qd2).tolist(),
         "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
+        "frame_drift_rad": max(abs(frame_drift(system, i, system.full(y)[0])) for y in traj.states),
     } for i, name in enumerate(system.names)}
     energies = [energy_balance(system, y)["total"] for y in traj.states]
     final = energy_balance(system, y_end)

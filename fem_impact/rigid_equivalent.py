@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fem_impact.bodies import J, FlexibleModel
+from fem_impact.bodies import J, FlexibleModel, rotation
 
 
 def _cross(a, b):
@@ -89,6 +89,46 @@ def vibration_energy(system, i, q, qd):
     qs, qds = system.block(i, q), system.block(i, qd)
     kinetic = 0.5 * qds @ model.mass_matrix(qs) @ qds
     return kinetic - rigid_kinetic_energy(system, i, q, qd) + model.strain_energy(qs)
+
+
+def rigid_content(model: FlexibleModel, held, theta0: float):
+    """The rigid motions hidden in the modal coordinates, by ρA-weighted projection.
+
+    Fields are the free rigid motions of the body in its frame: translations along the
+    free global axes ("t", local direction) and the rotation about the frame origin
+    ("r", field [0, x]). Returns (fields, C) with C (len(fields), n): the rigid-motion
+    amplitudes (m, rad) carried by modal coordinates q are C q.
+    """
+    A0 = rotation(theta0)
+    fields = [("t", A0.T[:, k]) for k, c in enumerate(("x", "y")) if c not in held]
+    if "theta" not in held:
+        fields.append(("r", None))
+    gram = np.zeros((len(fields), len(fields)))
+    proj = np.zeros((len(fields), model.n))
+    for r, (kr, ar) in enumerate(fields):
+        proj[r] = ar @ model.sbar if kr == "t" else model.m_theta_f
+        for s, (ks, as_) in enumerate(fields):
+            if kr == ks == "t":
+                gram[r, s] = model.mass * ar @ as_
+            elif kr == ks == "r":
+                gram[r, s] = model.inertia_origin
+            else:
+                gram[r, s] = (ar if kr == "t" else as_)[1] * model.first_moment0
+    return fields, (np.linalg.solve(gram, proj) if fields else np.zeros((0, model.n)))
+
+
+def frame_drift(system, i, q) -> float:
+    """Rotation (rad) of body i relative to its frame carried by its modal coordinates.
+
+    The modal deformation field is linear, so a rigid rotation δ stored in q stretches the
+    body by O(δ²) (no foreshortening): e from such a frame carries an error of that order.
+    A free attachment keeps δ ≈ 0; a clamped (rigid) attachment does not.
+    """
+    model = system.models[i]
+    if not isinstance(model, FlexibleModel) or "theta" in system.held(i):
+        return 0.0
+    fields, coeff = rigid_content(model, system.held(i), system.theta0[i])
+    return float(coeff[-1] @ system.block(i, q)[3:])
 
 
 def reference_point_velocity(system, i, q, qd, material):

@@ -14,37 +14,17 @@ import numpy as np
 
 from fem_impact.bodies import FlexibleModel, rotation
 from fem_impact.restitution import normal_relative_velocity, rigid_model, rigid_velocities
-from fem_impact.rigid_equivalent import vibration_energy
+from fem_impact.rigid_equivalent import rigid_content, vibration_energy
 
 MARGIN = 1.2
 
 
 def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float) -> np.ndarray:
     """(2, n) local deviation of material point x from the rigid projection, per mode."""
-    A0 = rotation(theta0)
-    fields, at_x = [], []
-    for k, coord in enumerate(("x", "y")):
-        if coord not in held:
-            a = A0.T[:, k]
-            fields.append(("t", a))
-    if "theta" not in held:
-        fields.append(("r", None))
+    fields, coeff = rigid_content(model, held, theta0)
     if not fields:
         return model.shape_matrix(x)
-    gram = np.zeros((len(fields), len(fields)))
-    proj = np.zeros((len(fields), model.n))
-    for r, (kr, ar) in enumerate(fields):
-        proj[r] = ar @ model.sbar if kr == "t" else model.m_theta_f
-        at_x.append(ar if kr == "t" else np.array([0.0, x]))
-        for s, (ks, as_) in enumerate(fields):
-            if kr == ks == "t":
-                gram[r, s] = model.mass * ar @ as_
-            elif kr == ks == "r":
-                gram[r, s] = model.inertia_origin
-            else:
-                a = ar if kr == "t" else as_
-                gram[r, s] = a[1] * model.first_moment0
-    coeff = np.linalg.solve(gram, proj)
+    at_x = [field if kind == "t" else np.array([0.0, x]) for kind, field in fields]
     return model.shape_matrix(x) - np.array(at_x).T @ coeff
 
 

@@ -56,11 +56,14 @@ def mode_counts(n_max: int, n_min: int = 1, ratio: float = COUNT_RATIO) -> tuple
 class ConvergenceStudy:
     """e(n) of one scene for a sequence of mode counts, extrapolated to n → ∞.
 
-    noise = rtol_noise + reading_spread / 2, included in extrapolation.error_estimate:
-    rtol_noise = |e(rtol) − e(rtol/100)| at noise_count (integration error of one run);
-    reading_spread = the largest `ModeRun.e_spread` of the last three runs (how much e
-    depends on the instant after separation it is read). truncated: why the sequence
-    stopped early, if it did.
+    noise = rtol_noise + reading_spread / 2 + kinematic, included in
+    extrapolation.error_estimate: rtol_noise = |e(rtol) − e(rtol/100)| at noise_count
+    (integration error of one run); reading_spread = the largest `ModeRun.e_spread` of the
+    last three runs (how much e depends on the instant after separation it is read);
+    kinematic = δ², δ the largest frame drift of the last three runs (the rigid rotation the
+    modal coordinates store: the linear modal field misses its O(δ²) foreshortening, an
+    error of the model that no mode count removes). truncated: why the sequence stopped
+    early, if it did.
     """
     scene: str
     body: str
@@ -74,6 +77,7 @@ class ConvergenceStudy:
     noise_count: int | None
     rtol_noise: float = 0.0
     reading_spread: float = 0.0
+    kinematic: float = 0.0
     truncated: str = ""
     parameters: dict = field(default_factory=dict)
 
@@ -186,14 +190,15 @@ def convergence_study(scene: str, counts=None, *, n_max: int = 200, source: str 
     if bar:
         bar.close()
     spread = max((r.e_spread or 0.0) for r in runs[-3:])
-    noise = rtol_noise + 0.5 * spread
+    kinematic = max((r.frame_drift_rad or 0.0) for r in runs[-3:]) ** 2
+    noise = rtol_noise + 0.5 * spread + kinematic
     spec = base.bodies[body].modes
     fit = extrapolate([r.count for r in runs], [r.e for r in runs], noise=noise)
     return ConvergenceStudy(
         scene=base.name, body=body, family=spec.family, source=source,
         element=runs[-1].element, overrides=tuple(overrides), runs=tuple(runs),
         extrapolation=fit, noise=noise, noise_count=noise_count, rtol_noise=rtol_noise,
-        reading_spread=spread, truncated=truncated,
+        reading_spread=spread, kinematic=kinematic, truncated=truncated,
         parameters={"rtol": runs[-1].rtol, "method": runs[-1].method})
 
 

@@ -76,10 +76,13 @@ def convergence_section(data):
                         f"fitted on the last {LSQ_WINDOW}, plus the integration error |e(rtol) − "
                         f"e(rtol/{NOISE_RTOL_FACTOR:g})| at the third-from-last count and half "
                         "the spread of e read at the step states after the last separation "
-                        "(largest of the last three runs).")]
+                        "(largest of the last three runs), plus δ², δ the largest rigid rotation "
+                        "the modal coordinates store relative to the frame (frame drift): the "
+                        "linear modal field misses the O(δ²) foreshortening of that rotation, "
+                        "a model error that no mode count removes (zero for a free attachment).")]
     studies = [s for sd in data.scenes for s in (sd.study, sd.fe_study)]
     blocks.append(Table(("scene", "modes", "family", "n", "e∞", "± error", "rate p",
-                         "e∞ (last dropped)", "e∞ (least squares)", "noise (rtol + spread/2)", "wall time (s)"),
+                         "e∞ (last dropped)", "e∞ (least squares)", "noise (rtol + spread/2 + δ²)", "wall time (s)"),
                         tuple(_fit_row(s) for s in studies), "extrapolation to n → ∞"))
     if data.agreements:
         rows = tuple((a["a"], a["b"], a["e_inf_a"], a["e_inf_b"], a["difference"],

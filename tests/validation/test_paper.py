@@ -44,3 +44,11 @@ def test_both_attachments_agree(run_scene):
     """The check model-notes §5 asks for: different frames, same physics, same e."""
     assert run_scene("transverse-free").e == pytest.approx(run_scene("transverse-rigid").e, abs=1e-4)
     assert run_scene("axial-free").e == pytest.approx(run_scene("axial-rigid").e, abs=0.01)
+
+
+def test_clamped_frame_stores_rotation_in_the_modes(run_scene):
+    """The free attachment's frame follows the body (no rotation in q, to round-off); the
+    clamped one lets the modal coordinates carry ~1e-3 rad, whose O(δ²) ≈ 1e-6 missing
+    foreshortening is the size of the two attachments' e∞ offset (see the report)."""
+    assert run_scene("transverse-free").bodies["beam"]["frame_drift_rad"] < 1e-12
+    assert 1e-4 < run_scene("transverse-rigid").bodies["beam"]["frame_drift_rad"] < 1e-2

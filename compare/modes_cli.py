@@ -126,15 +126,3 @@ def run_modes(args) -> int:
     else:
         print("\n\n".join(f"[{r['path']}]\n{format_report(r)}" for r in reports))
     return 0
-
-
-def main(argv=None) -> int:
-    """Stand-alone entry (python -m compare.modes_cli ...), same as `fem-impact modes`."""
-    parser = argparse.ArgumentParser(prog="fem-impact")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.handler(args)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -67,15 +67,3 @@ def run_report(args) -> int:
                             cache_path=args.cache, reuse=not args.fresh, command=command)
     print(f"wrote {paths['html']} and {paths['markdown']} in {paths['wall_time_s']:.1f} s")
     return 0
-
-
-def main(argv=None) -> int:
-    """Stand-alone entry (python -m compare.report_cli ...), same as `fem-impact report`."""
-    parser = argparse.ArgumentParser(prog="fem-impact")
-    register(parser.add_subparsers(dest="command", required=True))
-    args = parser.parse_args(argv)
-    return args.handler(args)
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

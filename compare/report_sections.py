@@ -120,20 +120,20 @@ def convergence_section(data):
 
 def _verdict(a):
     if a["agree"]:
-        return (f"{a['a']} and {a['b']}: yes, e∞ agree within their error estimates "
+        text = (f"{a['a']} and {a['b']}: yes, e∞ agree within their error estimates "
                 f"(|Δ| = {a['difference']:.2g} ≤ {a['combined_error']:.2g}).")
-    floor = "within" if a["difference"] <= AGREEMENT_FLOOR else "NOT within"
-    text = (f"{a['a']} and {a['b']}: no, e∞ differ by {a['difference']:.2g}, more than their "
-            f"combined error estimate {a['combined_error']:.2g} ({floor} {AGREEMENT_FLOOR:g}).")
-    drifts = [d for d in (a.get("frame_drift_a"), a.get("frame_drift_b")) if d is not None]
-    if drifts:
-        worst = max(drifts)
-        text += (f" The modal coordinates carry a rigid rotation of up to {a.get('frame_drift_a', 0):.2g}"
-                 f" rad ({a['a']}) and {a.get('frame_drift_b', 0):.2g} rad ({a['b']}) relative to"
-                 f" the frame. A linear modal field stores such a rotation as a transverse"
-                 f" displacement without foreshortening, which stretches the body and changes"
-                 f" its inertia by O(δ²) ≈ {worst**2:.2g}: the order of the offset. The attachment"
-                 f" whose frame follows the body (free) does not carry it.")
+    else:
+        floor = "within" if a["difference"] <= AGREEMENT_FLOOR else "NOT within"
+        text = (f"{a['a']} and {a['b']}: no, e∞ differ by {a['difference']:.2g}, more than their "
+                f"combined error estimate {a['combined_error']:.2g} ({floor} {AGREEMENT_FLOOR:g}).")
+    drifts = [d or 0.0 for d in (a.get("frame_drift_a"), a.get("frame_drift_b"))]
+    if max(drifts) > 1e-6:
+        text += (f" The modal coordinates carry a rigid rotation of up to {drifts[0]:.2g} rad"
+                 f" ({a['a']}) and {drifts[1]:.2g} rad ({a['b']}) relative to the frame. A linear"
+                 f" modal field stores such a rotation as a transverse displacement without"
+                 f" foreshortening, which stretches the body and changes its inertia by"
+                 f" O(δ²) ≈ {max(drifts) ** 2:.2g}, the order of the offset; the estimates include"
+                 f" this δ². The attachment whose frame follows the body (free) does not carry it.")
     return text
 
 

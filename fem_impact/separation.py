@@ -43,6 +43,7 @@ class SeparationCheck:
                                            system.theta0[side.body])
                     sides.append((side.body, dev, np.linalg.inv(model.k_ff)))
             self.sides.append(sides)
+        self.threshold = [0.0] * len(system.contacts)   # last gap needed, per contact
 
     def bound(self, k, q, qd) -> float:
         """Largest possible |normal deviation| of contact k's points from rigid motion (m)."""
@@ -58,12 +59,16 @@ class SeparationCheck:
         if any(active) or not any(e[2] < 0 for e in trajectory.events):
             return None
         system = self.system
-        q, qd = system.full(y)
         gaps = -system.indentations(y)
+        # the needed gap changes slowly in free flight: skip the full check while far below it
+        if any(g <= 0.9 * th for g, th in zip(gaps, self.threshold)):
+            return None
+        q, qd = system.full(y)
         for k in range(len(system.contacts)):
+            self.threshold[k] = 2.0 * MARGIN * self.bound(k, q, qd) + 1e-12
+            if gaps[k] <= self.threshold[k]:
+                return None
             model = rigid_model(system, k, q)
             if normal_relative_velocity(model, rigid_velocities(system, model, q, qd)) <= 0.0:
-                return None
-            if gaps[k] <= 2.0 * MARGIN * self.bound(k, q, qd) + 1e-12:
                 return None
         return "separated for good"

@@ -12,7 +12,6 @@ from functools import cached_property
 
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
-from scipy.linalg.lapack import dposv
 
 from fem_impact.bodies import FlexibleModel, flexible_model, rigid_model
 from fem_impact.contact import hertz_energy, hertz_force
@@ -103,21 +102,68 @@ class System:
                 Q -= hertz_force(gamma, contact.stiffness) * grad
         return Q
 
+    @cached_property
+    def _blocks(self):
+        """Per body, for block elimination: slice, model, flexible, free reference indices
+        (local), their and the modal coordinates' positions in the reduced vector, and
+        M_ff⁻¹ (constant for every flexible body)."""
+        position = {int(j): k for k, j in enumerate(self.free)}
+        out = []
+        for (s, model, flexible, *_), offset in zip(self._plan, self.offsets):
+            ref = np.array([j for j in range(3) if offset + j in position], dtype=int)
+            ref_pos = np.array([position[offset + j] for j in ref], dtype=int)
+            modal_pos = np.arange(position.get(offset + 3, 0), position.get(offset + 3, 0) + model.ndof - 3)
+            inverse = np.linalg.inv(model.m_ff) if flexible else None
+            constant = None
+            if flexible and list(ref) == [2] and not model.coupled:
+                # a pinned body: M_θf = m_θf is constant, so M_ff⁻¹ m_θf and m_θfᵀ M_ff⁻¹ m_θf are too
+                x_r = inverse @ model.m_theta_f
+                constant = (x_r[:, None], float(model.m_theta_f @ x_r))
+            out.append((s, model, flexible, ref, ref_pos, modal_pos, inverse, constant))
+        return tuple(out)
+
+    def _block_accelerations(self, q, qd, Q):
+        """q̈ by eliminating each body's modal block: M_ff is constant, so only the ≤ 3
+        reference rows are solved per call (Schur complement S = M_rr − M_rf M_ff⁻¹ M_fr).
+        Bodies couple only through the contact forces already in Q."""
+        eff = self.effects
+        quadratic = eff["quadratic_velocity"]
+        qdd = np.empty(self.nfree)
+        for (s, model, flexible, ref, ref_pos, modal_pos, inverse, constant), plan in zip(self._blocks, self._plan):
+            if not flexible:
+                qdd[ref_pos] = Q[s][ref] / model.mass_matrix(q[s]).diagonal()[ref]
+                continue
+            turning, theta0, translating = plan[3], plan[4], plan[5]
+            M, qv = model.inertia(q[s], qd[s] if quadratic and turning else None,
+                                  eff["deformation_dependent_inertia"], eff["rotation_dependent_inertia"],
+                                  theta0, translating)
+            Qb = Q[s] + qv if qv is not None else Q[s]
+            x_q = inverse @ Qb[3:]
+            if constant is not None:
+                x_r, coupling = constant
+                a = (Qb[2] - model.m_theta_f @ x_q) / (M[2, 2] - coupling)
+                qdd[ref_pos] = a
+                qdd[modal_pos] = x_q - x_r[:, 0] * a
+            elif len(ref):
+                m_rf = M[ref, 3:]
+                x_r = inverse @ m_rf.T
+                schur = M[np.ix_(ref, ref)] - m_rf @ x_r
+                a_r = np.linalg.solve(schur, Qb[ref] - m_rf @ x_q)
+                qdd[ref_pos] = a_r
+                qdd[modal_pos] = x_q - x_r @ a_r
+            else:
+                qdd[modal_pos] = x_q
+        return qdd
+
     def rhs(self, y, active):
         q, qd = self.full(y)
-        free = self.free
+        Q = self.applied_forces(q, qd, active)
         if self.mass_factor is not None:
-            Q = self.applied_forces(q, qd, active)
             if self.effects["quadratic_velocity"]:
                 Q += self._inertia(q, qd)[1]
-            qdd = cho_solve(self.mass_factor, Q[free])
+            qdd = cho_solve(self.mass_factor, Q[self.free])
         else:
-            M, q_v = self._inertia(q, qd)
-            Q = self.applied_forces(q, qd, active) + q_v
-            _, qdd, info = dposv(M[self.free_block], Q[free])
-            if info != 0:
-                raise RuntimeError(f"mass matrix lost positive definiteness (LAPACK info {info}); "
-                                   "reduce the mode count or use the free attachment")
+            qdd = self._block_accelerations(q, qd, Q)
         return np.concatenate([y[self.nfree:2 * self.nfree], qdd, [self.dissipation_rate(qd)]])
 
     def dissipation_rate(self, qd):

@@ -193,6 +193,6 @@ def summarise(system, traj, initially, wall_time) -> SimulationResult:
         modes=modes,
         solver={"method": scene.solver.method, "rtol": scene.solver.rtol, "steps": traj.steps,
                 "rhs_evaluations": traj.rhs_evaluations, "end_reason": traj.end_reason,
-                "end_time_s": traj.times[-1]},
+                "end_time_s": float(traj.times[-1])},
         wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
     )

@@ -120,7 +120,8 @@ def _step_interpolant(solver, y_old, f_old, switching, active):
 
 def _guarded(rhs, y, active):
     """rhs with overflow silenced: a trial stage that overflows yields a non-finite error
-    estimate, which the Runge–Kutta step control rejects and retries with a smaller step."""
+    estimate, which the Runge–Kutta step control rejects and retries with a smaller step
+    (`integrate` silences the same warnings inside the method's step)."""
     with np.errstate(over="ignore", invalid="ignore"):
         return rhs(y, active)
 
@@ -143,7 +144,8 @@ def integrate(rhs, switching, y0, t_end, *, method="DOP853", rtol=1e-10, atol=1e
         y_old, f_old = solver.y, getattr(solver, "f", None)
         restart = False
         while solver.status == "running":
-            message = solver.step()
+            with np.errstate(over="ignore", invalid="ignore"):   # see _guarded
+                message = solver.step()
             if solver.status == "failed":
                 raise RuntimeError(f"integration failed at t = {solver.t:.6g} s: {message}")
             traj.steps += 1

@@ -2,8 +2,8 @@
 
     python benchmarks/accuracy_cost.py [--scenes axial-free transverse-free] [--quick]
 
-Times are ratios against the default settings (DOP853, rtol 1e-9, 30 modes) measured in
-the same run, so they compare on any machine. The e error is against a tight reference
+Times are ratios against the scene's own default settings (its method and rtol, 30 modes)
+measured in the same run, so they compare on any machine. The e error is against a tight reference
 (DOP853, rtol 1e-12) of the same mode count: it is the integrator's part of the error,
 not the modal truncation (see `fem-impact report` for that).
 """
@@ -30,10 +30,16 @@ def best_of(scene, overrides, repeats):
     return results[0][0], min(t for _, t in results)
 
 
+def defaults(scene):
+    solver = fem_impact.load_scene(scene).solver
+    return f"{solver.method} rtol {solver.rtol:g}"
+
+
 def tolerance_table(scene, repeats, quick):
     _, base = best_of(scene, [], repeats)
     reference, _ = run(scene, ["solver.rtol=1e-12"])
-    print(f"\n{scene}: 30 modes, baseline DOP853 rtol 1e-9 = 1.00 (its time {base:.3g} s here)")
+    print(f"\n{scene}: 30 modes, baseline = the scene's defaults ({defaults(scene)}) = 1.00 "
+          f"(its time {base:.3g} s here)")
     print(f"{'method':<18} {'rtol':>7} {'|e - e_ref|':>12} {'energy err':>11} {'evals':>7} {'time ratio':>10}")
     rtols = (1e-7, 1e-9) if quick else (1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11)
     for method in ("DOP853", "modal-exponential"):
@@ -46,7 +52,7 @@ def tolerance_table(scene, repeats, quick):
 def mode_table(scene, repeats, quick):
     body = FLEX[scene]
     _, base = best_of(scene, [], repeats)
-    print(f"\n{scene}: cost of modes (DOP853, rtol 1e-9), ratio to 30 modes")
+    print(f"\n{scene}: cost of modes ({defaults(scene)}), ratio to 30 modes")
     print(f"{'modes':>6} {'e':>12} {'evals':>8} {'time ratio':>10}")
     for n in ((5, 30) if quick else (5, 10, 20, 30, 60, 100)):
         result, t = best_of(scene, [f"bodies.{body}.modes.count={n}"], 1 if n > 30 else repeats)

@@ -25,6 +25,8 @@ def refresh(text: str) -> str:
         argv = shlex.split(match["cmd"])
         if argv[0] == "fem-impact":
             argv = [sys.executable, "-m", "fem_impact.cli"] + argv[1:]
+        elif argv[0] == "python":
+            argv = [sys.executable] + argv[1:]
         out = subprocess.run(argv, capture_output=True, text=True, check=True).stdout
         return match.group(1) + out + match.group(4)
     return BLOCK.sub(run, text)

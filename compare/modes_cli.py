@@ -2,7 +2,7 @@
 
     fem-impact modes FAMILY [--count N] [--length L] [--elements N] [--element P2]
                             [--mesh FILE] [--json]
-    fem-impact modes SCENE  [...]     # every flexible body of a built-in scene
+    fem-impact modes SCENE  [...]     # every flexible body of a built-in scene or .toml file
 
 Registered through the entry-point group "fem_impact.commands" (`register`).
 Bad input: a message on stderr and exit code 2.
@@ -14,9 +14,8 @@ import argparse
 import json
 import sys
 
+from fem_impact import builtin_scenes
 from modal.modeset import FAMILIES
-
-SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -26,8 +25,8 @@ def register(subparsers) -> argparse.ArgumentParser:
         description="Frequencies, MAC and shape errors of FE modes against the analytic "
                     "family, and fitted convergence rates of the frequencies.")
     parser.add_argument("target", metavar="FAMILY|SCENE",
-                        help=f"a mode family ({', '.join(FAMILIES)}) or a built-in scene "
-                             f"({', '.join(SCENES)})")
+                        help=f"a mode family ({', '.join(FAMILIES)}), a built-in scene "
+                             "(see `fem-impact scenes`) or a .toml scene file")
     parser.add_argument("--count", type=int, default=None,
                         help="number of elastic modes (default 30, or the scene's)")
     parser.add_argument("--length", type=float, default=None,
@@ -92,7 +91,7 @@ def _requests(args) -> list[dict]:
         return [{"path": args.target, "family": args.target,
                  "count": 30 if args.count is None else args.count,
                  "length": 1.0 if args.length is None else args.length, **options}]
-    if args.target in SCENES:
+    if args.target in builtin_scenes() or args.target.endswith(".toml"):
         specs = scene_mode_specs(args.target)
         for spec in specs:
             spec.update({k: v for k, v in options.items() if v is not None})
@@ -102,7 +101,8 @@ def _requests(args) -> list[dict]:
                 spec["length"] = args.length
         return specs
     raise ValueError(f"unknown family or scene {args.target!r}: use a family "
-                     f"({', '.join(FAMILIES)}) or a scene ({', '.join(SCENES)})")
+                     f"({', '.join(FAMILIES)}), a built-in scene ({', '.join(builtin_scenes())}) "
+                     "or a .toml scene file")
 
 
 def run_modes(args) -> int:

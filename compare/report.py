@@ -100,7 +100,7 @@ def parameters_section(data):
             Paragraph(f"Mode counts: n = round(n_max / r^k) ≥ n_min with r = {COUNT_RATIO:.6g}, "
                       "n_max = analytic_n_max (analytic modes) or fe_n_max (FE modes); FE modes "
                       f"on uniform meshes of max({MIN_ELEMENTS}, k·n) elements, k = "
-                      f"{ELEMENTS_PER_MODE} per element type, unless the scene fixes the mesh. "
+                      f"{ELEMENTS_PER_MODE} for every element type, unless the scene fixes the mesh. "
                       f"Simulations ran on {data.jobs} process(es) in parallel; wall times are "
                       "measured under that load.")]
 

@@ -12,6 +12,8 @@ import json
 import sys
 from importlib.metadata import entry_points
 
+import numpy as np
+
 from fem_impact.errors import SceneError
 
 
@@ -73,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
     paper = sub.add_parser("paper", help="the paper's reported figures beside ours")
     paper.add_argument("--json", action="store_true")
     paper.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                       help="override a field in all four paper scenes")
+                       help="override a field in all four paper scenes (e.g. solver.rtol=1e-10; "
+                            "the axial body is 'rod', the transverse one 'beam')")
     paper.set_defaults(handler=paper_command)
     scenes = sub.add_parser("scenes", help="list the built-in scenes")
     scenes.set_defaults(handler=scenes_command)
@@ -89,8 +92,11 @@ def main(argv=None) -> int:
     except SceneError as exc:
         print(f"fem-impact: error: {exc}", file=sys.stderr)
         return 2
-    except RuntimeError as exc:
+    except (RuntimeError, np.linalg.LinAlgError) as exc:
         print(f"fem-impact: simulation failed: {exc}", file=sys.stderr)
+        return 1
+    except MemoryError:
+        print("fem-impact: out of memory: reduce the mode count or the mesh", file=sys.stderr)
         return 1
     except BrokenPipeError:          # output piped into `head` and the like
         sys.stderr.close()

@@ -36,11 +36,21 @@ def number(value, path, *, positive=False, nonnegative=False):
     return value
 
 
-def integer(value, path, *, minimum=1):
+def integer(value, path, *, minimum=1, maximum=None):
     if isinstance(value, bool) or not isinstance(value, int):
         raise SceneError(path, f"must be a whole number, got {value!r}")
     if value < minimum:
         raise SceneError(path, f"must be at least {minimum}, got {value}")
+    if maximum is not None and value > maximum:
+        raise SceneError(path, f"must be at most {maximum}, got {value}")
+    return value
+
+
+def poisson(value, path):
+    """Poisson's ratio of an isotropic solid: 0 ≤ ν < 0.5."""
+    value = number(value, path, nonnegative=True)
+    if value >= 0.5:
+        raise SceneError(path, f"must lie in [0, 0.5) for an elastic solid, got {value}")
     return value
 
 

@@ -49,13 +49,14 @@ def _lookup(data, key):
 
 def paper_comparison(overrides=None, progress=None) -> list[dict]:
     """Rows: scene, quantity, paper, ours, relative difference, note."""
+    scenes = {fig.scene: load_scene(fig.scene, overrides) for fig in FIGURES}  # all valid first
     results = {}
     rows = []
     for fig in FIGURES:
         if fig.scene not in results:
             if progress:
                 progress(fig.scene)
-            results[fig.scene] = simulate(load_scene(fig.scene, overrides)).to_dict()
+            results[fig.scene] = simulate(scenes[fig.scene]).to_dict()
         ours = float(_lookup(results[fig.scene], fig.key))
         rows.append({"scene": fig.scene, "quantity": fig.quantity, "paper": fig.paper,
                      "ours": ours, "relative_difference": (ours - fig.paper) / abs(fig.paper),

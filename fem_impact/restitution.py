@@ -69,11 +69,7 @@ def rigid_velocities(system, model: RigidModel, q, qd) -> np.ndarray:
     out = np.zeros(len(model.labels))
     for i, name in enumerate(system.names):
         idx, comps = model.columns[name]
-        v = rigid_equivalent_velocity(system, i, q, qd)
-        if comps == (2,):
-            out[idx] = v[2]
-        else:
-            out[idx] = v[list(comps)]
+        out[idx] = rigid_equivalent_velocity(system, i, q, qd)[list(comps)]
     return out
 
 

@@ -91,7 +91,7 @@ def _peaks(system, traj, k):
     return peak, float(hertz_force(peak, contact.stiffness))
 
 
-def _contact_summary(system, traj, k, initially, y_end):
+def _contact_summary(system, traj, k, initially, y_after):
     intervals = _intervals(traj, k, initially)
     if not intervals:
         return None
@@ -99,7 +99,7 @@ def _contact_summary(system, traj, k, initially, y_end):
     q1, qd1 = system.full(y_first)
     model = rigid_model(system, k, q1)
     before = rigid_velocities(system, model, q1, qd1)
-    after = rigid_velocities(system, model, *system.full(y_end))
+    after = rigid_velocities(system, model, *system.full(y_after))
     last = [iv[1] for iv in intervals if iv[1] is not None]
     e_ref = None
     if last:
@@ -144,23 +144,32 @@ def _conservation(system, states):
         return {}
     held = [set(system.held(i)) for i in range(len(system.models))]
     out = {}
+    q0, qd0 = system.full(states[0])
+    body_p = [m.momenta(system.block(i, q0), system.block(i, qd0))[0] for i, m in enumerate(system.models)]
+    p_scale = sum(np.linalg.norm(b) for b in body_p)      # Σ|p_b|: nonzero when anything moves
     p = np.array([linear_momentum(system, *system.full(y)) for y in states])
     axes = [j for j, axis in enumerate(("x", "y")) if not any(axis in h for h in held)]
     if axes:
-        out["linear_momentum_error"] = float(np.abs(p[:, axes] - p[0, axes]).max() / np.linalg.norm(p[0]))
+        out["linear_momentum_error"] = float(np.abs(p[:, axes] - p[0, axes]).max() / p_scale)
     if not any(h & {"x", "y"} for h in held) and not any(_holds_rotation(system, i) for i in range(len(held))):
         h = np.array([angular_momentum(system, *system.full(y)) for y in states])
-        lever = max(getattr(m, "length", 0.0) for m in system.models)
-        scale = max(abs(h[0]), np.linalg.norm(p[0]) * lever)
-        out["angular_momentum_error"] = float(np.abs(h - h[0]).max() / scale)
+        reach = max(np.linalg.norm(system.block(i, q0)[:2]) + getattr(m, "length", 0.0)
+                    for i, m in enumerate(system.models))
+        h_scale = max(abs(h[0]), p_scale * reach)
+        if h_scale > 0:
+            out["angular_momentum_error"] = float(np.abs(h - h[0]).max() / h_scale)
     return out
 
 
 def summarise(system, traj, initially, wall_time) -> SimulationResult:
+    """Post-impact values are read at the last separation (right after the impact, as the
+    rigid model needs them); the run goes on only to exclude re-contacts."""
     y_end = traj.states[-1]
+    separations = [e for e in traj.events if e[2] < 0]
+    y_after = separations[-1][3] if separations else y_end
     contacts = {}
     for k, c in enumerate(system.contacts):
-        summary = _contact_summary(system, traj, k, initially, y_end)
+        summary = _contact_summary(system, traj, k, initially, y_after)
         if summary is not None:
             contacts[c.name] = summary
     names = [c.name for c in system.contacts]
@@ -168,7 +177,7 @@ def summarise(system, traj, initially, wall_time) -> SimulationResult:
     t_first = contacts[main]["intervals"][0][0]
     last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
     q1, qd1 = system.full(_state_at(traj, t_first))
-    q2, qd2 = system.full(y_end)
+    q2, qd2 = system.full(y_after)
     q3, qd3 = system.full(_state_at(traj, last[-1])) if last else (q2, qd2)
     bodies = {name: {
         "velocity_before": rigid_equivalent_velocity(system, i, q1, qd1).tolist(),
@@ -176,9 +185,13 @@ def summarise(system, traj, initially, wall_time) -> SimulationResult:
         "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
         "frame_drift_rad": max(abs(frame_drift(system, i, system.full(y)[0])) for y in traj.states),
     } for i, name in enumerate(system.names)}
-    energies = [energy_balance(system, y)["total"] for y in traj.states]
+    balances = [energy_balance(system, y) for y in traj.states]
+    energies = np.array([b["total"] for b in balances])
+    # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
+    # gravity potential's arbitrary origin does not scale the error
+    scale = abs(energies[0] - balances[0]["gravity_potential"])
     final = energy_balance(system, y_end)
-    final["initial_total"] = energies[0]
+    final["initial_total"] = float(energies[0])
     modes = {m.name: [{"family": ms.family, "count": ms.count, "source": ms.source} for ms in m.modes]
              for m in system.models if isinstance(m, FlexibleModel)}
     scene = system.scene
@@ -186,7 +199,7 @@ def summarise(system, traj, initially, wall_time) -> SimulationResult:
         scene=scene.name, e=contacts[main]["e"],
         e_reference_velocities=contacts[main]["e_reference_velocities"],
         contacts=contacts, bodies=bodies, energy=final,
-        energy_error=float(np.max(np.abs(np.array(energies) - energies[0])) / abs(energies[0])),
+        energy_error=float(np.max(np.abs(energies - energies[0])) / scale),
         conservation=_conservation(system, traj.states),
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),

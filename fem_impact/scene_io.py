@@ -21,6 +21,8 @@ from fem_impact.scene import (EFFECTS, Contact, FlexibleBody, ModeSpec, RigidBod
                               SolverSpec)
 
 GROUND = "ground"
+MAX_MODES = 2000          # beyond this the dense modal matrices alone take gigabytes
+MAX_ELEMENTS = 200_000
 _MODE_KEYS = {"family", "count", "source", "damping_ratio", "element", "elements", "mesh"}
 _COMMON = {"kind", "position", "angle", "velocity", "angular_velocity", "held",
            "youngs_modulus", "poisson_ratio", "mass", "moment_of_inertia", "description"}
@@ -79,6 +81,10 @@ def apply_overrides(table: dict, overrides) -> dict:
     for item in overrides or ():
         path, value = parse_override(item) if isinstance(item, str) else item
         keys = path.split(".")
+        if len(keys) > 2 and keys[0] in ("bodies", "contacts") and keys[1] not in table.get(keys[0], {}):
+            kind = "body" if keys[0] == "bodies" else "contact"
+            raise SceneError(f"--set {path}", f"no {kind} {keys[1]!r} in this scene; "
+                             f"{keys[0]}: {', '.join(table.get(keys[0], {})) or '(none)'}")
         node = table
         for depth, key in enumerate(keys[:-1]):
             node = node.setdefault(key, {})
@@ -138,11 +144,12 @@ def _modes(t, path) -> ModeSpec:
         raise SceneError(path, "needs family and count, e.g. {family = \"bar-free-free\", count = 30}")
     spec = ModeSpec(
         family=f.choice(t["family"], f"{path}.family", FAMILIES),
-        count=f.integer(t["count"], f"{path}.count"),
+        count=f.integer(t["count"], f"{path}.count", maximum=MAX_MODES),
         source=f.choice(t.get("source", "analytic"), f"{path}.source", ("analytic", "fe")),
         damping_ratio=f.number(t.get("damping_ratio", 0.0), f"{path}.damping_ratio", nonnegative=True),
         element=None if "element" not in t else f.string(t["element"], f"{path}.element"),
-        elements=None if "elements" not in t else f.integer(t["elements"], f"{path}.elements"),
+        elements=None if "elements" not in t else f.integer(t["elements"], f"{path}.elements",
+                                                            maximum=MAX_ELEMENTS),
         mesh=None if "mesh" not in t else f.string(t["mesh"], f"{path}.mesh"),
     )
     if spec.source == "analytic" and (spec.element or spec.elements or spec.mesh):
@@ -157,7 +164,7 @@ def _motion(t, path):
         velocity=f.vector2(t.get("velocity", [0.0, 0.0]), f"{path}.velocity"),
         angular_velocity=f.number(t.get("angular_velocity", 0.0), f"{path}.angular_velocity"),
         held=f.held_coordinates(t.get("held", []), f"{path}.held"),
-        poisson_ratio=f.number(t.get("poisson_ratio", 0.3), f"{path}.poisson_ratio", nonnegative=True),
+        poisson_ratio=f.poisson(t.get("poisson_ratio", 0.3), f"{path}.poisson_ratio"),
     )
 
 
@@ -212,7 +219,8 @@ def _flexible(name, t, path, motion, youngs):
     modes = _modes(t["modes"], f"{path}.modes")
     axial = None if "axial_modes" not in t else _modes(t["axial_modes"], f"{path}.axial_modes")
     if axial and (not axial.family.startswith("bar") or modes.family.startswith("bar")):
-        raise SceneError(f"{path}.axial_modes", "adds a bar family to a body whose modes are a beam family")
+        raise SceneError(f"{path}.axial_modes", "must be a bar family, and only on a body whose "
+                         "modes are a beam family")
     bending = modes.family.startswith("beam")
     second = t.get("second_moment_of_area")
     if bending and second is None:
@@ -231,7 +239,8 @@ def _contact(name: str, t: dict, bodies: dict) -> Contact:
     path = f"contacts.{name}"
     f.check_keys(t, _CONTACT_KEYS, path)
     pair = t.get("bodies")
-    if not isinstance(pair, list) or len(pair) != 2 or pair[0] == pair[1]:
+    if not isinstance(pair, list) or len(pair) != 2 or not all(isinstance(b, str) for b in pair) \
+            or pair[0] == pair[1]:
         raise SceneError(f"{path}.bodies", 'must name two different bodies, e.g. ["striker", "rod"]'
                          f' ("{GROUND}" for a fixed stop), got {pair!r}')
     for b in pair:
@@ -274,7 +283,7 @@ def _stiffness(t, path, pair, bodies) -> float:
         if b == GROUND:
             e = t.get("ground_youngs_modulus", math.inf)
             sides.append((f.number(e, f"{path}.ground_youngs_modulus", positive=True) if e != math.inf else e,
-                          f.number(t.get("ground_poisson_ratio", 0.3), f"{path}.ground_poisson_ratio", nonnegative=True)))
+                          f.poisson(t.get("ground_poisson_ratio", 0.3), f"{path}.ground_poisson_ratio")))
         else:
             if bodies[b].youngs_modulus is None:
                 raise SceneError(f"bodies.{b}.youngs_modulus", f"needed to compute {path}.stiffness from radius")

@@ -46,16 +46,23 @@ def absolute_tolerances(system, rtol, speed, duration):
     return rtol * np.concatenate([speed * duration / scale, speed / scale, [energy]])
 
 
+def _active_at_end(traj, initially):
+    active = list(initially)
+    for _, k, direction, _ in traj.events:
+        active[k] = direction > 0
+    return active
+
+
 def simulate(scene: Scene) -> SimulationResult:
     """Simulate `scene` (from `load_scene`) and return the result with e and the run."""
     wall = time.perf_counter()
     system = build_system(scene)
     speed, duration = time_scales(system)
     y0 = system.initial_state()
-    gaps = system.indentations(y0)
+    indentation0 = system.indentations(y0)
     rates = system.indentation_rates(y0)
-    initially = tuple(bool(g > 0 or (abs(g) <= 1e-15 and r > 0)) for g, r in zip(gaps, rates))
-    closing = max((-g / r for g, r in zip(gaps, rates) if g < 0 and r > 0), default=0.0)
+    initially = tuple(bool(g > 0 or (abs(g) <= 1e-15 and r > 0)) for g, r in zip(indentation0, rates))
+    closing = max((-g / r for g, r in zip(indentation0, rates) if g < 0 and r > 0), default=0.0)
     t_end = scene.solver.time_limit or (closing + TIME_LIMIT_CONTACT_TIMES * duration)
     traj = integrate(
         system.rhs, system.indentations, y0, t_end,
@@ -68,4 +75,9 @@ def simulate(scene: Scene) -> SimulationResult:
     if not traj.events and not any(initially):
         raise SceneError("solver.time_limit", f"the bodies never touched within {t_end:.3g} s; "
                          "check positions and velocities, or raise the time limit")
+    if traj.end_reason != "separated for good":
+        still = "still in contact" if any(_active_at_end(traj, initially)) else \
+            "apart, but a re-contact not yet excluded"
+        raise SceneError("solver.time_limit", f"the run reached {t_end:.3g} s with the bodies {still}; "
+                         "raise solver.time_limit (or remove it: the default follows the contact time)")
     return summarise(system, traj, initially, time.perf_counter() - wall)

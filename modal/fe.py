@@ -52,13 +52,14 @@ from modal.fe_eval import PiecewisePolynomial
 from modal.fe_mesh import graded_line, read_line_mesh, uniform_line  # noqa: F401 (re-export)
 from modal.modeset import Invariants, ModeSet, family_kind, gauss_rule
 
-ELEMENTS_PER_MODE = {"P1": 24, "P2": 24, "hermite": 24}
+ELEMENTS_PER_MODE = 24
 MIN_ELEMENTS = 64
 
 
 def default_elements(element: str, count: int) -> int:
-    """Default number of uniform elements for `count` modes (see module docstring)."""
-    return max(MIN_ELEMENTS, ELEMENTS_PER_MODE.get(element, 24) * int(count))
+    """Default number of uniform elements for `count` modes (see module docstring); the
+    same for every element type."""
+    return max(MIN_ELEMENTS, ELEMENTS_PER_MODE * int(count))
 
 
 @dataclass(frozen=True)

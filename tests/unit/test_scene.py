@@ -71,6 +71,11 @@ radius = 0.01
     (["contacts.impact.normal=[0, 0]"], "contacts.impact.normal", "non-zero"),
     (["bodies.rod.velocity=[0, 1]"], "bodies.rod.velocity", "held"),
     (['solver.method="Euler"'], "solver.method", "DOP853"),
+    (["bodies.rod.modes.count=100000"], "bodies.rod.modes.count", "at most"),
+    (["bodies.rod.poisson_ratio=1.0"], "bodies.rod.poisson_ratio", "[0, 0.5)"),
+    (["contacts.impact.bodies=[[1], [2]]"], "contacts.impact.bodies", "two different bodies"),
+    (["bodies.rdo.modes.count=10"], "--set bodies.rdo.modes.count", "no body 'rdo'"),
+    (["contacts.impct.stiffness=1e9"], "--set contacts.impct.stiffness", "no contact 'impct'"),
 ])
 def test_bad_input_names_the_field(override, field, words):
     with pytest.raises(SceneError) as info:
@@ -94,3 +99,17 @@ def test_rounded_inertia_makes_mass_matrix_indefinite():
     few = load_scene("transverse-rigid", ["bodies.beam.moment_of_inertia=4.16e-3",
                                           "bodies.beam.modes.count=2"])
     assert 0 < fem_impact.simulate(few).e < 1
+
+
+def test_time_limit_before_separation_is_refused():
+    scene = load_scene("axial-free", ["solver.time_limit=1e-5"])
+    with pytest.raises(SceneError, match="still in contact") as info:
+        fem_impact.simulate(scene)
+    assert info.value.field == "solver.time_limit"
+
+
+def test_momentum_error_is_finite_when_total_momentum_is_zero():
+    """Striker and rod approach with equal and opposite momenta."""
+    result = fem_impact.simulate(load_scene("axial-free", ["bodies.rod.velocity=[-0.1, 0]",
+                                                          "bodies.rod.modes.count=6"]))
+    assert result.conservation["linear_momentum_error"] < 1e-12

@@ -43,7 +43,7 @@ def build_modes(spec: ModeSpec, length: float, path: str):
 
 
 @dataclass(frozen=True)
-class RigidModel:
+class RigidBodyModel:
     """A rigid body about its centre of mass: M = diag(m, m, I)."""
     name: str
     mass: float
@@ -209,8 +209,8 @@ class FlexibleModel:
         return 0.5 * q[3:] @ self.k_ff @ q[3:]
 
 
-def rigid_model(body: RigidBody) -> RigidModel:
-    return RigidModel(body.name, body.mass, body.moment_of_inertia)
+def rigid_body_model(body: RigidBody) -> RigidBodyModel:
+    return RigidBodyModel(body.name, body.mass, body.moment_of_inertia)
 
 
 def flexible_model(body: FlexibleBody) -> FlexibleModel:

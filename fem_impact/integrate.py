@@ -41,8 +41,8 @@ class Trajectory:
         return np.array([self.segments[i][2](ti) for i, ti in zip(idx, t)])
 
 
-def _peak(g, lo, hi):
-    """(t, g) at the maximum of g on [lo, hi], refined on the interpolant."""
+def peak(g, lo, hi):
+    """(t, g(t)) at the maximum of a scalar function g on [lo, hi] (bounded Brent)."""
     found = minimize_scalar(lambda t: -g(t), bounds=(lo, hi), method="bounded",
                             options={"xatol": 1e-14 * max(1.0, abs(hi))})
     return found.x, -found.fun
@@ -59,13 +59,13 @@ def _bracket(g, ts, values, active):
         j = int(np.argmax(wrong)) + 1
         lo, hi = ts[j - 1], ts[j]
         if active and g(lo) < 0.0:          # restarted on a root: the overlap lies inside
-            t_max, g_max = _peak(g, lo, hi)
+            t_max, g_max = peak(g, lo, hi)
             return (t_max, hi) if g_max > 0.0 else (lo, lo)
         return lo, hi
     if not active:
         j = int(np.argmax(values))
         if 0 < j < len(ts) - 1:
-            t_max, g_max = _peak(g, ts[j - 1], ts[j + 1])
+            t_max, g_max = peak(g, ts[j - 1], ts[j + 1])
             if g_max > 0.0:
                 return ts[j - 1], t_max
     return None

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.contact import hertz_force
+from fem_impact.integrate import peak as peak_on
 from fem_impact.restitution import (kinematic_restitution, normal_relative_velocity,
                                     rigid_model, rigid_velocities)
 from fem_impact.rigid_equivalent import (angular_momentum, energy_balance, frame_drift,
@@ -85,9 +85,7 @@ def _peaks(system, traj, k):
     peak = ends[best]
     for j in active[max(best - 1, 0):best + 2]:
         t0, t1, interp, _ = traj.segments[j]
-        found = minimize_scalar(lambda t: -gamma(interp(t)), bounds=(t0, t1), method="bounded",
-                                options={"xatol": 1e-12 * max(t1, 1e-30)})
-        peak = max(peak, -found.fun)
+        peak = max(peak, peak_on(lambda t: gamma(interp(t)), t0, t1)[1])
     return peak, float(hertz_force(peak, contact.stiffness))
 
 

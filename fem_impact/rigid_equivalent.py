@@ -16,34 +16,36 @@ def _cross(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
 
-def rigid_equivalent_velocity(system, i, q, qd):
-    """[vx, vy, ω] of body i: centre-of-mass velocity (m/s) and ω_RB (rad/s)."""
-    model = system.models[i]
-    qs, qds = system.block(i, q), system.block(i, qd)
-    p, h, inertia, cm_offset = model.momenta(qs, qds)
-    held = system.held(i)
-    v = p / model.mass
-    if "theta" in held:
-        return np.array([v[0], v[1], 0.0])
-    if "x" in held:                       # pinned at the frame origin
-        return np.array([v[0], v[1], h / inertia])
-    h_cm = h - _cross(cm_offset, p)
-    i_cm = inertia - model.mass * cm_offset @ cm_offset
-    return np.array([v[0], v[1], h_cm / i_cm])
-
-
-def rigid_kinetic_energy(system, i, q, qd):
-    """Kinetic energy of the rigid-body-equivalent motion of body i (J)."""
+def _rigid_motion(system, i, q, qd):
+    """(p, H, I) of body i's rigid-equivalent motion: linear momentum, and the angular
+    momentum and moment of inertia about the pin (pinned) or the centre of mass (free);
+    H = I = None when θ is held (translation only)."""
     model = system.models[i]
     p, h, inertia, cm_offset = model.momenta(system.block(i, q), system.block(i, qd))
     held = system.held(i)
     if "theta" in held:
-        return 0.5 * p @ p / model.mass
-    if "x" in held:
+        return p, None, None
+    if "x" in held:                       # pinned at the frame origin
+        return p, h, inertia
+    return p, h - _cross(cm_offset, p), inertia - model.mass * cm_offset @ cm_offset
+
+
+def rigid_equivalent_velocity(system, i, q, qd):
+    """[vx, vy, ω] of body i: centre-of-mass velocity p/m (m/s) and ω_RB = H/I (rad/s)."""
+    p, h, inertia = _rigid_motion(system, i, q, qd)
+    v = p / system.models[i].mass
+    return np.array([v[0], v[1], 0.0 if h is None else h / inertia])
+
+
+def rigid_kinetic_energy(system, i, q, qd):
+    """Kinetic energy of the rigid-body-equivalent motion of body i (J)."""
+    p, h, inertia = _rigid_motion(system, i, q, qd)
+    translation = 0.5 * p @ p / system.models[i].mass
+    if h is None:
+        return translation
+    if "x" in system.held(i):             # rotation about the pin is the whole motion
         return 0.5 * h * h / inertia
-    h_cm = h - _cross(cm_offset, p)
-    i_cm = inertia - model.mass * cm_offset @ cm_offset
-    return 0.5 * p @ p / model.mass + 0.5 * h_cm * h_cm / i_cm
+    return translation + 0.5 * h * h / inertia
 
 
 def linear_momentum(system, q, qd):
@@ -137,5 +139,4 @@ def reference_point_velocity(system, i, q, qd, material):
     qs, qds = system.block(i, q), system.block(i, qd)
     if not isinstance(model, FlexibleModel):
         return qds[:2].copy()
-    A = np.array([[np.cos(qs[2]), -np.sin(qs[2])], [np.sin(qs[2]), np.cos(qs[2])]])
-    return qds[:2] + qds[2] * (J @ A @ np.array([material, 0.0]))
+    return qds[:2] + qds[2] * (J @ rotation(qs[2]) @ np.array([material, 0.0]))

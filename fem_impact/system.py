@@ -13,7 +13,7 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import cho_factor, cho_solve
 
-from fem_impact.bodies import FlexibleModel, flexible_model, rigid_model
+from fem_impact.bodies import FlexibleModel, flexible_model, rigid_body_model
 from fem_impact.contact import hertz_energy, hertz_force
 from fem_impact.contact_geometry import ContactModel, Side
 from fem_impact.errors import SceneError
@@ -226,7 +226,7 @@ def build_system(scene: Scene) -> System:
     offset = 0
     for name in names:
         body = scene.bodies[name]
-        model = flexible_model(body) if isinstance(body, FlexibleBody) else rigid_model(body)
+        model = flexible_model(body) if isinstance(body, FlexibleBody) else rigid_body_model(body)
         held = body.held
         if "theta" not in held and len(set(held) & {"x", "y"}) == 1:
             raise SceneError(f"bodies.{name}.held", 'hold both "x" and "y" (a pin) or neither '

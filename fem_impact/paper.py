@@ -34,7 +34,7 @@ FIGURES = (
     Figure("transverse-free", "e", ("e",), 0.592, CALIBRATED),
     Figure("transverse-free", "ω⁺ (rad/s)", ("bodies", "beam", "velocity_after", 2), -6.286),
     Figure("transverse-rigid", "e", ("e",), 0.594,
-           "ours equals our free-attachment e (the check of model-notes §5); the paper's two differ"),
+           "ours agrees with our free-attachment e (the check of model-notes §5); the paper's two differ"),
     Figure("transverse-rigid", "ω⁺ (rad/s)", ("bodies", "beam", "velocity_after", 2), -6.302),
     Figure("transverse-rigid", "θ̇⁺ reference (rad/s)", ("bodies", "beam", "reference_velocity_after", 2), -75.973, REFERENCE),
     Figure("transverse-rigid", "e from reference velocities", ("e_reference_velocities",), 7.167, REFERENCE),

@@ -55,18 +55,20 @@ def convergence_figure(studies) -> bytes:
     hi = max(s.extrapolation.e_inf for s in studies)
     pad = max(50 * (hi - lo), 5e-3)
     a.set_ylim(lo - pad, hi + pad)
-    a.set_xlabel("mode count n")
-    a.set_ylabel("e")
-    a.set_title("e(n); dotted: extrapolated e∞")
-    b.set_xlabel("mode count n")
-    b.set_ylabel("|e(n) − e∞|")
-    b.set_title("distance to e∞; dotted: fitted C n^−p")
-    for ax in (a, b):
-        ax.grid(True, which="both", alpha=0.3)
-    a.legend(fontsize=7)
-    b.legend(fontsize=7)
+    _label(a, "mode count n", "e", "e(n); dotted: extrapolated e∞", 7)
+    _label(b, "mode count n", "|e(n) − e∞|", "distance to e∞; dotted: fitted C n^−p", 7)
     _plain_log_ticks(a, b)
     return _png(fig)
+
+
+def _label(ax, xlabel, ylabel, title, legend_size):
+    """Axis labels, title, a light grid on both tick levels, and the legend."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=legend_size)
 
 
 def cost_figure(studies) -> bytes:
@@ -76,10 +78,7 @@ def cost_figure(studies) -> bytes:
     for k, s in enumerate(studies):
         ax.loglog(s.counts, [r.wall_time_s for r in s.runs], "o-", ms=3, color=f"C{k}",
                   label=s.label)
-    ax.set_xlabel("mode count n")
-    ax.set_ylabel("wall time per run (s)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    _label(ax, "mode count n", "wall time per run (s)", None, 7)
     _plain_log_ticks(ax)
     return _png(fig)
 
@@ -93,9 +92,8 @@ def mesh_figure(mesh_studies, mode_reports) -> bytes:
         keep = d > 0
         a.loglog(np.array(m.h)[keep], d[keep], "o-", ms=3, color=f"C{k}",
                  label=f"{m.scene}, {m.count} {m.element} modes: slope {m.rate:.2f}")
-    a.set_xlabel("element size h (m)")
-    a.set_ylabel("|e(FE modes) − e(analytic modes)|")
-    a.set_title("e with FE modes, same mode count")
+    _label(a, "element size h (m)", "|e(FE modes) − e(analytic modes)|",
+           "e with FE modes, same mode count", 6)
     for k, rep in enumerate(mode_reports):
         rates = rep["rates"]
         h = np.array(rates["h"])                     # on a unit length: h/L
@@ -104,12 +102,8 @@ def mesh_figure(mesh_studies, mode_reports) -> bytes:
             keep = e > 0
             b.loglog(h[keep], e[keep], "-", marker="os^dv"[j % 5], ms=3, color=f"C{k}",
                      label=f"{rep['family']} mode {mode}: {rates['rates'][mode]:.2f}")
-    b.set_xlabel("relative element size h/L")
-    b.set_ylabel("relative frequency error")
-    b.set_title("FE frequencies (expected slope: 4)")
-    for ax in (a, b):
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6)
+    _label(b, "relative element size h/L", "relative frequency error",
+           "FE frequencies (expected slope: 4)", 6)
     return _png(fig)
 
 

@@ -111,8 +111,9 @@ def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):
             continue
         k_ev, direction, kind = ev.first_switch(F, active, gamma, rate, memory)
         if k_ev >= 0:
-            values = np.array([ev.switch_value(F, kind, k_ev, gamma[k_ev, i], rate[k_ev, i], memory)
-                               for i in range(4)])
+            values = np.empty(4)
+            for i in range(4):
+                values[i] = ev.switch_value(F, kind, k_ev, gamma[k_ev, i], rate[k_ev, i], memory)
             s, u, rest, gamma, rate = ev.shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active,
                                                  tols, memory, values, k_ev, direction, kind)
         step = C.h[s]

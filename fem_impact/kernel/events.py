@@ -8,6 +8,8 @@ maximum and reloading, a viscous law's clip) where `laws.branch_switch` turns ne
 
 from __future__ import annotations
 
+import numpy as np
+
 from fem_impact.kernel import collocation as col
 from fem_impact.kernel.basis import LAG, NODES, slot_for
 from fem_impact.laws import dispatch as laws
@@ -49,7 +51,10 @@ def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, valu
     they leave it), each a full collocation in the uncached slot. Returns (slot, u, rest,
     γ, γ̇) of the step that ends at the switch."""
     lo, hi = 0.0, h
-    best = None
+    found = False
+    best_h, best_u, best_r = h, u, rest
+    best_g = np.zeros((u.shape[0], 4))
+    best_d = np.zeros((u.shape[0], 4))
     trial = h * cubic_root(values, direction)
     prev_h, prev_g = hi, values[3]
     # a contact: |γ − γ₀| at round-off; a branch (mixed units): only the bracket ends it
@@ -62,25 +67,24 @@ def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, valu
                                              tols[0], tols[1], memory)
         g = switch_value(F, kind, k, gam[k, 3], rat[k, 3], memory)
         if abs(g) <= scale or g == 0.0:                      # at the switch, to round-off
-            best = (trial, u1, r1, gam, rat)
+            found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
             break
         if (g > 0.0) if direction < 0 else (g < 0.0):        # the switch still lies beyond
             lo = trial
         else:
             hi = trial
-            best = (trial, u1, r1, gam, rat)
+            found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
         if hi - lo <= 4e-16 * hi:
             break
         nxt = trial - g * (trial - prev_h) / (g - prev_g) if g != prev_g else 0.5 * (lo + hi)
         prev_h, prev_g = trial, g
         trial = nxt
-    if best is None:                                          # no trial beyond: the full step
+    if not found:                                             # no trial beyond: the full step
         s = slot_for(C, F, h, 0, False)
-        ok, u1, r1, gam, rat = col.collocate(F, L, C, s, eta, vel, u0, rest0, u, rest, active,
-                                             tols[0], tols[1], memory)
-        best = (h, u1, r1, gam, rat)
-    s = slot_for(C, F, best[0], 0, False)
-    return s, best[1], best[2], best[3], best[4]
+        ok, best_u, best_r, best_g, best_d = col.collocate(F, L, C, s, eta, vel, u0, rest0, u, rest,
+                                                           active, tols[0], tols[1], memory)
+    s = slot_for(C, F, best_h, 0, False)
+    return s, best_u, best_r, best_g, best_d
 
 
 def cubic_root(values, direction):

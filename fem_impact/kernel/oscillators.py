@@ -162,7 +162,8 @@ def _closed_velocity_squares(wh, zeta, h, eta0, vel0, coef):
             poly[q] += h * h * coef[p] * c[q, p]
         X += h * h * coef[p] * A[p]
         Y += h * h * coef[p] * B[p]
-    d = np.array([poly[1], 2.0 * poly[2], 3.0 * poly[3]])    # Π'(s) = Σ_q d[q] s^q
+    d = np.empty((3, wh.shape[0]))                         # Π'(s) = Σ_q d[q] s^q
+    d[0], d[1], d[2] = poly[1], 2.0 * poly[2], 3.0 * poly[3]
     Pc, Qs = -alpha * X + wd * Y, -alpha * Y - wd * X        # dη/ds oscillating part
     square_poly = np.zeros(wh.shape[0])                     # ∫₀¹ Π'² ds
     for i in range(3):

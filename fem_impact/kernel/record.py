@@ -44,7 +44,8 @@ def append(R, S, t, h, eta, vel, u, rest, active, damping, viscous, memory, gamm
 
 
 def trimmed(R, S):
-    return Record(*(a[:S] for a in R))
+    return Record(R.t0[:S], R.h[:S], R.eta[:S], R.vel[:S], R.u[:S], R.rest[:S], R.active[:S],
+                  R.damping[:S], R.viscous[:S], R.memory[:S], R.gamma[:S])
 
 
 def add_event(events, ne, t, k, direction):

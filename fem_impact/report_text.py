@@ -35,8 +35,10 @@ def format_result(result) -> str:
                  f"vibration kinetic {e['vibration_kinetic']:.6g}, strain {e['strain']:.6g}, "
                  f"contact {e['contact']:.3g}, dissipated {e['dissipated']:.3g}")
     s = d["solver"]
-    lines.append(f"  solver {s['method']} rtol {s['rtol']:g}: {s['steps']} steps, "
-                 f"{s['rhs_evaluations']} evaluations, ended: {s['end_reason']} at "
+    work = (f"{s['rhs_evaluations']} evaluations" if s["rhs_evaluations"]
+            else ("compiled" if s.get("compiled") else "interpreted"))
+    lines.append(f"  solver {s['method']} rtol {s['rtol']:g}: {s['steps']} steps, {work}, "
+                 f"ended: {s['end_reason']} at "
                  f"{s['end_time_s'] * 1e3:.4g} ms; wall time {d['wall_time_s']:.3g} s")
     ledger = d["energy_ledger"]
     if ledger:

@@ -6,9 +6,8 @@ exactly once in `file` (relative to the repository root), else the runner report
 lists the test files expected to catch it; they run first, so a caught mutant stops early
 (pytest -x), but the whole selection still runs for a mutant they miss.
 
-The texts were written against the code of commit 8c6fe30 (bodies.py, system.py,
-integrate.py, ... are being rewritten): after a rewrite, update `old`/`new` of the
-mutations reported as stale so that they express the same slip in the new code.
+After a rewrite, update `old`/`new` of the mutations reported as stale so that they
+express the same slip in the new code (`python tools/mutation_test.py --list`).
 """
 
 from __future__ import annotations
@@ -33,41 +32,42 @@ PAPER = "tests/validation/test_paper.py"
 
 MUTATIONS = (
     # ---- the four the suite used to miss (issue 9)
-    Mutation("m_Rf sign", "fem_impact/bodies.py",
-             "asb = self._rotated_sbar(co, si)", "asb = -self._rotated_sbar(co, si)",
+    Mutation("m_Rf sign", "fem_impact/equations.py",
+             "M_rf[0] = co * sbar[0] - si * sbar[1]                  # A S̄\n"
+             "    M_rf[1] = si * sbar[0] + co * sbar[1]",
+             "M_rf[0] = -(co * sbar[0] - si * sbar[1])\n    M_rf[1] = -(si * sbar[0] + co * sbar[1])",
              "sign of the translation–mode coupling m_Rf = A S̄ in M (both off-diagonal blocks)",
              (PHYSICAL, BODIES)),
     Mutation("damping 2ζω -> ζω", "fem_impact/bodies.py",
-             "c_ff[sl, sl] = 2.0 * spec.damping_ratio", "c_ff[sl, sl] = 1.0 * spec.damping_ratio",
+             "c_diag[sl] = 2.0 * spec.damping_ratio", "c_diag[sl] = 1.0 * spec.damping_ratio",
              "modal damping c = ζω m instead of 2ζω m", (PHYSICAL,)),
     Mutation("gyroscopic sign", "fem_impact/bodies.py",
              "gyro[ia, ib] = -cross\n    gyro[ib, ia] = cross.T",
              "gyro[ia, ib] = cross\n    gyro[ib, ia] = -cross.T",
              "sign of the axial–bending coupling G = ∫ρA SᵀJS (in M and in Q_v alike)", (BODIES,)),
     Mutation("I_O for I(q) in momenta", "fem_impact/bodies.py",
-             "inertia = self.inertia_origin + (2 * self.s_x + self.m_ff @ q[3:]) @ q[3:]",
-             "inertia = self.inertia_origin",
+             "return gen[:2], gen[2], M_rr[2, 2],", "return gen[:2], gen[2], self.inertia_origin,",
              "rigid-body-equivalent ω = H/I_O instead of H/I(q)", (PHYSICAL, BODIES)),
     # ---- inertia and forces of the flexible body
-    Mutation("I_O for I(q) in M", "fem_impact/bodies.py",
-             "M[2, 2] += (2 * self.s_x + m_q) @ qf", "M[2, 2] += 0.0 * (2 * self.s_x + m_q) @ qf",
+    Mutation("I_O for I(q) in M", "fem_impact/equations.py",
+             "M_rr[2, 2] = inertia_origin + ((s_x + moment) @ qf",
+             "M_rr[2, 2] = inertia_origin + 0.0 * ((s_x + moment) @ qf",
              "the mass matrix keeps the undeformed I_O", (BODIES,)),
-    Mutation("centrifugal sign", "fem_impact/bodies.py",
+    Mutation("centrifugal sign", "fem_impact/equations.py",
              "q_v[3:] = w * w * moment", "q_v[3:] = -w * w * moment",
              "centrifugal force on the modes pulls inward", (BODIES, PHYSICAL)),
-    Mutation("no centrifugal softening", "fem_impact/bodies.py",
-             "moment = self.s_x + m_q if deformation else self.s_x",
-             "moment = self.s_x",
+    Mutation("no centrifugal softening", "fem_impact/equations.py",
+             "moment = s_x + m_diag * qf if deformation else s_x", "moment = s_x",
              "centrifugal load on the undeformed body only (the u-term dropped)", (BODIES, PHYSICAL)),
-    Mutation("Coriolis factor", "fem_impact/bodies.py",
-             "q_v[3:] -= 2.0 * w * (self.gyro @ qdf)", "q_v[3:] -= 1.0 * w * (self.gyro @ qdf)",
+    Mutation("Coriolis factor", "fem_impact/equations.py",
+             "q_v[3:] -= 2.0 * w * (gyro @ qdf)", "q_v[3:] -= 1.0 * w * (gyro @ qdf)",
              "Coriolis force between axial and bending modes halved", (BODIES,)),
     Mutation("axial rigidity +1 %", "fem_impact/bodies.py",
              "rigid.append(body.youngs_modulus * body.area)",
              "rigid.append(1.01 * body.youngs_modulus * body.area)",
              "EA 1 % too stiff in the modal stiffness", (WAVE, PAPER)),
-    Mutation("gravity torque sign", "fem_impact/bodies.py",
-             "[(A @ J @ c) @ g]", "[-(A @ J @ c) @ g]",
+    Mutation("gravity torque sign", "fem_impact/equations.py",
+             "out[2] = jc0 * g[0] + jc1 * g[1]", "out[2] = -(jc0 * g[0] + jc1 * g[1])",
              "gravity's moment on a flexible body reversed", ("tests/unit/test_effects.py",)),
     # ---- contact
     Mutation("Hertz exponent", "fem_impact/contact.py",
@@ -80,9 +80,9 @@ MUTATIONS = (
     Mutation("Hertz constant 4/3 -> 3/4", "fem_impact/contact.py",
              "return 4.0 / 3.0 * effective_modulus", "return 3.0 / 4.0 * effective_modulus",
              "K_h from the radius with the wrong factor", ("tests/unit/test_contact.py",)),
-    Mutation("flat normal turns backwards", "fem_impact/contact_geometry.py",
-             "return rotation(q[self.b.offset + 2] - self.theta_b0) @ self.normal0",
-             "return rotation(self.theta_b0 - q[self.b.offset + 2]) @ self.normal0",
+    Mutation("flat normal turns backwards", "fem_impact/equations.py",
+             "return rotation(theta_b - theta_b0) @ normal0",
+             "return rotation(theta_b0 - theta_b) @ normal0",
              "a flat contact surface turns against its body", (PHYSICAL, CONSERVATION)),
     Mutation("contact force on one side only", "fem_impact/contact_geometry.py",
              "grad[self.b.offset:self.b.offset + self.b.ndof] -= n @ jb",
@@ -108,10 +108,25 @@ MUTATIONS = (
              "return 0.5 * (1.0 - restitution**2) * m_hat", "return 0.5 * (1.0 - restitution) * m_hat",
              "kinetic energy loss (1 − e) instead of (1 − e²)", (CONSERVATION,)),
     Mutation("separation bound ignores vibration", "fem_impact/separation.py",
-             "total += np.sqrt(c @ k_inv @ c * 2.0 * energy)",
-             "total += 0.0 * np.sqrt(c @ k_inv @ c * 2.0 * energy)",
-             "'separated for good' declared while vibration can still close the gap",
+             "total += np.sqrt((c * k_inv) @ c * 2.0 * energy)",
+             "total += 0.0 * np.sqrt((c * k_inv) @ c * 2.0 * energy)",
+             "SciPy methods: 'separated for good' declared while vibration can still close the gap",
              ("tests/validation/test_recontact.py",)),
+    Mutation("kernel certificate ignores vibration", "fem_impact/kernel/flight.py",
+             "if not (g_rig - zeros[k] + B < 0.0 and nu <= 0.0):",
+             "if not (g_rig - zeros[k] < 0.0 and nu <= 0.0):",
+             "modal kernel: 'separated for good' while vibration can still close the gap",
+             ("tests/validation/test_recontact.py",)),
+    # ---- the modal kernel's exact propagation
+    Mutation("kernel: damped free motion", "fem_impact/kernel/oscillators.py",
+             "decay * (vel * c - (w * w * eta + z * w * vel) * sinc))",
+             "decay * (vel * c - (w * w * eta - z * w * vel) * sinc))",
+             "free flight of a damped mode: the velocity's damping term with the wrong sign",
+             ("tests/validation/test_kernel.py",)),
+    Mutation("kernel: Taylor series cut short", "fem_impact/kernel/oscillators.py",
+             "TAYLOR_TERMS = 20 ", "TAYLOR_TERMS = 4 ",
+             "slow modes' forced response from 4 series terms instead of 20 (not exact)",
+             ("tests/validation/test_kernel.py",)),
     # ---- references the tests compare with
     Mutation("wave: reflection factor", "compare/references/wave.py",
              "total += 2.0 * impulse(s)", "total += 1.0 * impulse(s)",

@@ -1,6 +1,6 @@
 """Sweep throughput: points per second of `fem_impact.sweep` against a bare simulate loop.
 
-    python benchmarks/sweep_throughput.py [--points 1000] [--modes 30] [--no-dask]
+    python benchmarks/sweep_throughput.py [--points 1000] [--modes 30] [--no-dask] [--target 10000]
 
 The scene is axial-free with `--modes` free–free modes; the sweep varies the striker's
 velocity over linspace(0.5, 5, points) m/s. Rows, all measured in this run, BLAS pinned
@@ -17,7 +17,12 @@ times (and so the ratios) move by several per cent between runs, more than the s
 So the sweep's own cost is also measured apart: --jobs 1 sweeps of N and 5N points with
 simulate() replaced by a stored result (scene table copied and validated, row built,
 results.csv appended and fsync'ed, batches, the final table and Parquet: everything but
-the simulation), split into a cost per point and a cost per sweep.
+the simulation), split into a cost per point and a cost per sweep. Last, a `--jobs 2`
+sweep of `--target` points (issue 11's 10^4 axial points in under 30 s).
+
+The modal kernel runs compiled (numba) everywhere when numba is installed, as a sweep of
+≥ 500 points runs it: the bare loop calls `kernel.jit.enable()` first, and the kernel is
+compiled (or loaded from its disk cache) before anything is timed.
 """
 
 from __future__ import annotations
@@ -39,6 +44,15 @@ def cpu_seconds() -> float:
     """CPU time of this process and of its children that have been waited for."""
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     return time.process_time() + children.ru_utime + children.ru_stime
+
+
+def compiled_kernel() -> bool:
+    from fem_impact.kernel import jit
+    if not jit.numba_available():
+        return False
+    jit.warm_up()
+    jit.enable()
+    return True
 
 
 def bare_loop(values, modes):
@@ -70,11 +84,15 @@ def main(argv=None):
     parser.add_argument("--points", type=int, default=1000)
     parser.add_argument("--modes", type=int, default=30)
     parser.add_argument("--no-dask", action="store_true", help="skip --scheduler local")
+    parser.add_argument("--target", type=int, default=10000, help="points of the last --jobs 2 sweep (0: skip)")
+    parser.add_argument("--interpreted", action="store_true", help="do not compile the kernel (a smoke run)")
     args = parser.parse_args(argv)
     values = [float(v) for v in np.linspace(0.5, 5.0, args.points)]
     n = args.points
+    kernel = ("interpreted kernel" if args.interpreted else
+              "compiled kernel" if compiled_kernel() else "interpreted kernel (numba not installed)")
     print(f"sweep throughput: axial-free, {args.modes} modes, {n} points "
-          f"({PATH} = linspace(0.5, 5, {n}) m/s), BLAS pinned to 1 thread")
+          f"({PATH} = linspace(0.5, 5, {n}) m/s), {kernel}, BLAS pinned to 1 thread")
     runs = {"bare simulate loop": bare_loop(values, args.modes)}
     reference = None
     for label, where in (("sweep --jobs 1", {"jobs": 1}), ("sweep --jobs 2", {"jobs": 2}),
@@ -99,6 +117,10 @@ def main(argv=None):
     print(f"sweep machinery (--jobs 1, simulate() replaced by a stored result): "
           f"{wall_pt * 1e6:.0f} µs wall, {cpu_pt * 1e6:.0f} µs CPU a point, plus "
           f"{wall_fixed:.2f} s wall, {cpu_fixed:.2f} s CPU a sweep")
+    if args.target:
+        wall, cpu, table = swept([float(v) for v in np.linspace(0.5, 5.0, args.target)], args.modes, jobs=2)
+        print(f"\n{args.target} points, sweep --jobs 2: {wall:.1f} s wall, {cpu:.1f} s CPU "
+              f"({args.target / wall:.0f} points/s)")
 
 
 def machinery(points, modes):

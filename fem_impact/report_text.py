@@ -33,7 +33,9 @@ def format_result(result) -> str:
     e = d["energy"]
     lines.append(f"  energy (J): initial {e['initial_total']:.6g} -> rigid kinetic {e['rigid_kinetic']:.6g}, "
                  f"vibration kinetic {e['vibration_kinetic']:.6g}, strain {e['strain']:.6g}, "
-                 f"contact {e['contact']:.3g}, dissipated {e['dissipated']:.3g}")
+                 f"contact {e['contact']:.3g}, dissipated {e['dissipated']:.3g}"
+                 + "".join(f", {label} {e[key]:.6g}" for key, label in
+                           (("plastic_work", "plastic work"), ("viscous", "viscous")) if e.get(key)))
     s = d["solver"]
     work = (f"{s['rhs_evaluations']} evaluations" if s["rhs_evaluations"]
             else ("compiled" if s.get("compiled") else "interpreted"))

@@ -2,6 +2,7 @@
 
     python tools/report_timings.py            # --quick: fresh, then cached
     python tools/report_timings.py --full     # also the full report (minutes)
+    python tools/report_timings.py --full --keep DIR   # and keep the full report in DIR
 
 Each report is written to a temporary directory; the fresh run uses `--fresh` (nothing
 reused), the second run the first one's cache. Prints, per run, the wall time, the CPU
@@ -17,6 +18,7 @@ import argparse
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -45,6 +47,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--full", action="store_true", help="also time the full report")
     parser.add_argument("--jobs", type=int, default=2, help="--jobs of the reports (default 2)")
+    parser.add_argument("--keep", help="copy the last report (its folder) to this directory")
     args = parser.parse_args(argv)
     variants = [("--quick", ["--quick"])] + ([("", [])] if args.full else [])
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
@@ -59,6 +62,9 @@ def main(argv=None) -> int:
                 command = " ".join(filter(None, [name, f"--jobs {args.jobs}", *flags]))
                 print(f"{command:<34} {r['wall']:>9.1f} {r['cpu']:>8.1f}  "
                       f"{r['simulated']} / {r['runs']}, {r['computed']}")
+        if args.keep:
+            shutil.rmtree(args.keep, ignore_errors=True)
+            shutil.copytree(out, args.keep)
     return 0
 
 

@@ -15,7 +15,10 @@ compiling (cold: once per installed version; warm: milliseconds). Importing numb
   compiles it ahead).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
-kernel's sources, so editing any of them never loads stale machine code.
+kernel's sources, so editing any of them never loads stale machine code. Its index sits
+directly in that folder, not (as numba's own locator puts it) in a subfolder named after
+the checkout's path: a second clone, a CI checkout or a copy of the same sources loads the
+same compiled code, and `cache_is_warm` tells the truth about what a run will load.
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ MODULES = ("fem_impact.equations", "fem_impact.contact", "fem_impact.motion",
            "fem_impact.kernel.collocation", "fem_impact.kernel.flight", "fem_impact.kernel.record",
            "fem_impact.kernel.events", "fem_impact.kernel.driver")
 LARGE_RUN_MODES = 150          # "auto" compiles from this many modes on
+ENTRY_NAME = "run_kernel"      # the compiled entry, fem_impact.kernel.driver.run_kernel
 _ENTRY = {}
 _ENABLED = []
 
@@ -81,7 +85,6 @@ def compiled_entry():
     if "run" in _ENTRY:
         return _ENTRY["run"]
     import numba
-    from numba.core import config
     from numba.extending import register_jitable
     for name in MODULES:
         module = importlib.import_module(name)
@@ -90,13 +93,38 @@ def compiled_entry():
                 register_jitable(obj)
                 obj._jit_registered = True
     from fem_impact.kernel import driver
-    previous = config.CACHE_DIR
-    config.CACHE_DIR = str(cache_dir())
-    try:
-        _ENTRY["run"] = numba.njit(cache=True)(driver.run_kernel)
-    finally:
-        config.CACHE_DIR = previous
+    _install_locator()
+    _ENTRY["run"] = numba.njit(cache=True)(driver.run_kernel)
     return _ENTRY["run"]
+
+
+def _install_locator():
+    """Put numba's cache of the kernel entry in `cache_dir()`, keyed by `source_stamp()`."""
+    from numba.core import caching
+    from numba.core.caching import _CacheLocator
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl   # older numba: _CacheImpl
+
+    class KernelLocator(_CacheLocator):
+        def __init__(self, py_file):
+            self._py_file = py_file
+
+        def get_cache_path(self):
+            return str(cache_dir())
+
+        def get_source_stamp(self):
+            return source_stamp()
+
+        def get_disambiguator(self):
+            return "kernel"
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if py_func.__module__ == "fem_impact.kernel.driver" and py_func.__name__ == ENTRY_NAME:
+                return cls(py_file)
+            return None
+
+    if not any(c.__name__ == "KernelLocator" for c in impl._locator_classes):
+        impl._locator_classes.insert(0, KernelLocator)
 
 
 def call(entry, *args):
@@ -107,13 +135,12 @@ def call(entry, *args):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         return entry(*args)
-    return _ENTRY["run"]
 
 
 def cache_is_warm() -> bool:
     """True when this version's compiled kernel is in the disk cache."""
     folder = cache_dir()
-    return folder.is_dir() and any(folder.rglob("*.nbi"))
+    return folder.is_dir() and any(folder.glob(f"driver.{ENTRY_NAME}-kernel.*.nbi"))
 
 
 def warm_up():

@@ -285,7 +285,8 @@ def test_paper_maps_figure(tmp_path):
 def test_throughput_benchmark_prints_its_table():
     from pathlib import Path
     script = Path(__file__).resolve().parents[2] / "benchmarks" / "sweep_throughput.py"
-    out = subprocess.run([sys.executable, str(script), "--points", "3", "--modes", "4", "--no-dask"],
+    out = subprocess.run([sys.executable, str(script), "--points", "3", "--modes", "4", "--no-dask",
+                          "--target", "0", "--interpreted"],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     for row in ("bare simulate loop", "sweep --jobs 1", "sweep --jobs 2", "sweep machinery"):

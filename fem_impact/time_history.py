@@ -34,28 +34,86 @@ def sample_times(result, count=400, end=None):
     return np.unique(np.concatenate([np.linspace(0.0, t_end, count), events]))
 
 
+def law_states(result, t):
+    """Per time in `t`: the contact laws' state (codes, parameters, memories (K, M) at the
+    start of the step that holds it, viscous work up to that time J), or None when every
+    contact is Hertz's. A step holds one branch of each law (branch switches end steps), so
+    `contact_forces` brings the memory to the instant by the law's own update rule, and the
+    viscous power is smooth over the part of the step before t (Gauss quadrature)."""
+    traj = result.trajectory
+    form, ledger = getattr(traj, "form", None), getattr(traj, "ledger", None)
+    if form is None or ledger is None or not (form.with_memory or form.rate_dependent):
+        return None
+    steps = np.clip(np.searchsorted(traj.t0, t, side="right") - 1, 0, len(ledger[0]) - 1)
+    out = []
+    for ti, j in zip(t, steps):
+        viscous = ledger[0][j]
+        if form.rate_dependent and j < traj.steps and ti > traj.t0[j]:
+            viscous += _viscous_work(result, form, ledger[1][j], traj.t0[j], min(ti, traj.t_end))
+        out.append((form.law, form.law_params, ledger[1][j], viscous))
+    return out
+
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
+
+
+def _viscous_work(result, form, memory, start, end):
+    """Energy the contacts' damping takes from `start` to `end` within one step (J)."""
+    from fem_impact import laws
+    system = result.system
+    nodes = start + (end - start) * 0.5 * (_GAUSS_X + 1.0)
+    power = np.zeros(nodes.shape[0])
+    for i, y in enumerate(result.trajectory.sample(nodes)):
+        q, qd = system.full(y)
+        for k, c in enumerate(system.contacts):
+            gamma, grad = c.indentation_gradient(system.models, q)
+            power[i] += laws.power_split(form.law[k], form.law_params[k], gamma, grad @ qd, memory[k])[2]
+    return float(0.5 * (end - start) * (_GAUSS_W @ power))
+
+
+def contact_forces(system, q, qd, state):
+    """Contact forces (N) at (q, q̇) under the laws' `state` (Hertz's when None), and that
+    state with the memories brought to this instant."""
+    from fem_impact import laws
+    if state is None:
+        return [float(hertz_force(c.indentation(system.models, q), c.stiffness))
+                for c in system.contacts], None
+    codes, params, memory, viscous = state
+    forces, now = [], np.array(memory, dtype=float)
+    for k, c in enumerate(system.contacts):
+        gamma, grad = c.indentation_gradient(system.models, q)
+        now[k] = laws.update_memory(codes[k], params[k], gamma, grad @ qd, memory[k])
+        forces.append(float(laws.contact_force(codes[k], params[k], gamma, grad @ qd, memory[k])[0]))
+    return forces, (codes, params, now, viscous)
+
+
 def history(result, times=None) -> History:
+    """The run sampled at `times` (s; default: 400 uniform times plus the contact events),
+    from the exact dense motion of the run: see `History` for what it holds."""
     system, traj = result.system, result.trajectory
     t = sample_times(result) if times is None else np.asarray(times, float)
     states = traj.sample(t)
+    contact_states = law_states(result, t)
     ref, ref_v, rig_v, modal = ({n: [] for n in system.names} for _ in range(4))
     ind = {c.name: [] for c in system.contacts}
+    forces = {c.name: [] for c in system.contacts}
     energy = {}
-    for y in states:
+    for j, y in enumerate(states):
+        state = None if contact_states is None else contact_states[j]
         q, qd = system.full(y)
         for i, name in enumerate(system.names):
             ref[name].append(system.block(i, q)[:3])
             ref_v[name].append(system.block(i, qd)[:3])
             rig_v[name].append(rigid_equivalent_velocity(system, i, q, qd))
             modal[name].append(system.block(i, q)[3:])
-        for c in system.contacts:
+        step_forces, state = contact_forces(system, q, qd, state)
+        for c, f in zip(system.contacts, step_forces):
             ind[c.name].append(c.indentation(system.models, q))
-        for key, value in energy_balance(system, y).items():
+            forces[c.name].append(f)
+        for key, value in energy_balance(system, y, state).items():
             energy.setdefault(key, []).append(value)
     arr = lambda d: {k: np.array(v) for k, v in d.items()}
-    indentation = arr(ind)
-    force = {c.name: hertz_force(indentation[c.name], c.stiffness) for c in system.contacts}
-    return History(t, arr(ref), arr(ref_v), arr(rig_v), arr(modal), indentation, force, arr(energy))
+    return History(t, arr(ref), arr(ref_v), arr(rig_v), arr(modal), arr(ind), arr(forces), arr(energy))
 
 
 def body_field(result, name, y, x):

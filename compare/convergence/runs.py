@@ -14,6 +14,7 @@ import functools
 import hashlib
 import json
 import os
+import sys
 from dataclasses import asdict, dataclass
 from importlib import resources
 from importlib.metadata import PackageNotFoundError, version
@@ -184,7 +185,30 @@ def post_separation_spread(result) -> float:
     return float(max(values) - min(values))
 
 
-def _worker(scene, overrides):
+COMPILE_FROM_RUNS = 100        # a cold kernel cache is compiled (~2.5 min CPU) only for this many runs
+
+
+def _compiled_kernel(runs: int, progress) -> bool:
+    """Whether the runs use the compiled kernel: numba installed, and its cache warm or
+    enough runs to pay for compiling it (here, once, before the workers start)."""
+    from fem_impact.kernel import jit
+    if not jit.numba_available():
+        return False
+    if not jit.cache_is_warm():
+        if runs < COMPILE_FROM_RUNS:
+            return False
+        if progress:
+            print("compiling the modal kernel once (about 2.5 min of CPU; cached for later runs)",
+                  file=sys.stderr, flush=True)
+    jit.warm_up()
+    jit.enable()
+    return True
+
+
+def _worker(scene, overrides, compiled=False):
+    if compiled:
+        from fem_impact.kernel import jit
+        jit.enable()
     try:
         return run_scene(scene, overrides).to_dict(), None
     except Exception as exc:     # reported to the parent, which reruns to raise it there
@@ -208,6 +232,7 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
     if not todo:
         return errors
     label = f"{len(todo)} runs on {jobs} process(es)"
+    compiled = _compiled_kernel(len(todo), progress)
     bar = progress(len(todo), label) if callable(progress) else (
         ProgressBar(len(todo), label) if progress else None)
 
@@ -225,7 +250,7 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
 
     if jobs <= 1:
         for task in todo:
-            done(task, *_worker(*task))
+            done(task, *_worker(*task, compiled))
     else:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
@@ -233,7 +258,7 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
         os.environ.update({k: "1" for k in BLAS_THREADS})
         try:
             with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                futures = {pool.submit(_worker, *task): task for task in todo}
+                futures = {pool.submit(_worker, *task, compiled): task for task in todo}
                 from concurrent.futures import as_completed
                 try:
                     for future in as_completed(futures):

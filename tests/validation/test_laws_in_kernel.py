@@ -10,6 +10,7 @@ the ledger terms.
 
 import math
 
+import numpy as np
 import pytest
 
 import fem_impact
@@ -87,6 +88,32 @@ def test_thornton_rod_splits_the_loss_between_vibration_and_plasticity():
     # the rigid model's loss, paper Eq. 19: ΔT = ½(1 − e²) m̂ v², m̂ = 0.2·4/4.2 kg, T₀ = ½ 0.2 v²
     loss = (result.ledger["initial"] - result.ledger["rigid_kinetic_after"]) / result.ledger["initial"]
     assert loss == pytest.approx((1 - result.e ** 2) * 4.0 / 4.2, rel=1e-8)
+
+
+@pytest.mark.parametrize("law_fields", [{"law": "thornton", "yield_pressure": 1.6e9},
+                                        {"law": "hunt-crossley", "restitution": 0.7}])
+def test_history_follows_the_law_not_hertz(law_fields):
+    """The time series of a ball's run, sampled densely over its contact: the force's
+    impulse equals the momentum change m v (1 + e) and its work ∫F dγ the energy lost
+    ½ m v² (1 − e²) (trapezoid rule over 1600 intervals: error ~1e-5 at the force's kinks;
+    a Hertz force from the same indentation does no net work with the viscous law, and
+    misses it by far with Thornton's), and the energy, with the plastic or viscous work, is
+    conserved as the run conserves it (1e-8: the kernel's energy error at rtol 1e-8 is
+    ~1e-9)."""
+    speed = 2.0
+    result = fem_impact.simulate(_ball(law_fields, speed))
+    start, end = result.main_contact["intervals"][0]
+    hist = fem_impact.history(result, np.linspace(start, end, 1601))
+    force, gamma = hist.force["impact"], hist.indentation["impact"]
+    momentum = MASS * speed * (1.0 + result.e)
+    assert np.trapezoid(force, hist.t) == pytest.approx(momentum, rel=1e-4)
+    stiffness = laws.law_parameters(_ball(law_fields, speed).contacts["impact"], speed)[1][0]
+    loss = 0.5 * MASS * speed ** 2 * (1.0 - result.e ** 2)
+    assert np.trapezoid(force, gamma) == pytest.approx(loss, rel=1e-4)
+    hertz = np.trapezoid(stiffness * gamma.clip(0.0) ** 1.5, gamma)
+    assert abs(hertz - loss) > 0.3 * loss
+    total = hist.energy["total"]
+    assert np.max(np.abs(total - total[0])) <= 1e-8 * total[0]
 
 
 def test_scipy_methods_refuse_laws_with_memory():

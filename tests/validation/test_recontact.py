@@ -40,3 +40,17 @@ def test_recontacts_counted_like_the_full_fe_model(run_scene, position, interval
     fe_time_in_contact = TIME_STEP * np.count_nonzero(fe.force > 0.0)
     assert abs(contact["time_in_contact_s"] - fe_time_in_contact) <= \
         1e-3 * fe_time_in_contact + resolution
+
+
+@pytest.mark.parametrize("position, intervals", [(0.24, 3), (0.15, 2)])
+def test_scipy_methods_see_the_same_recontacts(run_scene, position, intervals):
+    """DOP853 has its own "separated for good" test (a Cauchy–Schwarz bound on the
+    vibration, fem_impact/separation.py): it must not end the run before a re-contact.
+    Same intervals as the kernel, e within 1e-7 (both at their default tolerances: the
+    kernel within ≤ 1e-8 of DOP853 at 1e-12 on the built-in scenes, DOP853 at 1e-9 likewise)."""
+    overrides = (f"contacts.impact.position={position}", "bodies.beam.modes.count=20")
+    kernel = run_scene("transverse-free", overrides)
+    scipy = run_scene("transverse-free", overrides + ('solver.method="DOP853"',))
+    assert scipy.contacts["impact"]["intervals_count"] == kernel.contacts["impact"]["intervals_count"] == intervals
+    assert scipy.e == pytest.approx(kernel.e, abs=1e-7)
+    assert scipy.solver["end_reason"] == "separated for good"

@@ -40,6 +40,7 @@ PLASTIC_SCENES = {
 
 
 def _speed_override(scene, speed):
+    speed = float(speed)                    # a numpy scalar's repr is not TOML
     if scene.startswith("axial"):
         return f"bodies.striker.velocity=[{speed!r}, 0.0]"
     return f"bodies.beam.angular_velocity={speed / 0.19!r}"
@@ -52,7 +53,7 @@ def loss_split(scene, velocities):
     for v in velocities:
         result = fem_impact.simulate(fem_impact.load_scene(scene, overrides + [_speed_override(scene, v)]))
         share = result.ledger["share_of_loss"]
-        rows.append({"v": v, "e": result.e, "vibration": share["vibration"],
+        rows.append({"v": float(v), "e": result.e, "vibration": share["vibration"],
                      "plastic": share["plastic_work"]})
     return rows
 

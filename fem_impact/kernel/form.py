@@ -191,8 +191,8 @@ def to_modal(F, x):
 
 
 def to_physical(F, eta):
-    """x = T η."""
-    x = np.empty(F.n)
+    """x = T η; η of shape (n,), or (n, m) for m states at once (a state per column)."""
+    x = np.empty(eta.shape)
     x[F.r_idx] = F.phi_r @ eta[:F.nr]
-    x[F.e_idx] = eta[F.nr:] * F.e_scale
+    x[F.e_idx] = (eta[F.nr:].T * F.e_scale).T
     return x

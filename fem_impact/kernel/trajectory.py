@@ -76,10 +76,15 @@ class KernelTrajectory:
 
     @cached_property
     def states(self):
-        R = self.record
-        out = [self._physical(e, v, d) for e, v, d in zip(R.eta, R.vel, R.damping)]
-        out.append(self._physical(self.eta_end, self.vel_end, self.damping_end))
-        return out
+        """Physical state rows [x, ẋ, dissipated] at every step start and at the end."""
+        R, F = self.record, self.form
+        eta = np.vstack([R.eta, self.eta_end[None]])
+        vel = np.vstack([R.vel, self.vel_end[None]])
+        out = np.empty((eta.shape[0], 2 * F.n + 1))
+        out[:, :F.n] = to_physical(F, eta.T).T
+        out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
+        out[:, -1] = np.append(R.damping, self.damping_end)
+        return list(out)
 
     @cached_property
     def events(self):

@@ -74,6 +74,22 @@ def scene_rows(scene, repeats, compiled):
     return out
 
 
+def build_time(scene, modes, repeats):
+    """CPU s of building the scene's system and its modal form (part of the run's time)."""
+    import fem_impact
+    from fem_impact.kernel.form import build_form
+    from fem_impact.simulation import time_scales
+    from fem_impact.system import build_system
+    loaded = fem_impact.load_scene(scene, [f"bodies.{cost.FLEXIBLE[scene]}.modes.count={modes}"])
+    best = float("inf")
+    for _ in range(repeats):
+        c = time.process_time()
+        system = build_system(loaded)
+        build_form(system, *time_scales(system))
+        best = min(best, time.process_time() - c)
+    return best
+
+
 def scaling(scene, counts, repeats, compiled):
     print(f"\n{scene}: CPU time against modes (modal rtol 1e-6, {'compiled' if compiled else 'interpreted'})")
     print(f"{'modes':>6} {'e':>14} {'steps':>6} {'CPU ms':>9} {'build ms':>9}")
@@ -81,7 +97,8 @@ def scaling(scene, counts, repeats, compiled):
     for n in counts:
         t = cost.timed(scene, cost.method_settings(cost.MODAL, 1e-6, n, scene, compiled), repeats)
         times.append(t.cpu)
-        print(f"{n:>6d} {t.result.e:>14.10f} {t.result.solver['steps']:>6d} {t.cpu * 1e3:>9.2f}")
+        print(f"{n:>6d} {t.result.e:>14.10f} {t.result.solver['steps']:>6d} {t.cpu * 1e3:>9.2f} "
+              f"{build_time(scene, n, repeats) * 1e3:>9.2f}")
     slope = cost.fitted_exponent(counts, times)
     print(f"fitted exponent {slope:.2f}; time({counts[-1]}) / time({counts[0]}) = {times[-1] / times[0]:.1f}")
     return {"counts": list(counts), "cpu_s": times, "exponent": slope}

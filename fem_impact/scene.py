@@ -113,7 +113,7 @@ class SolverSpec:
     time_limit: Optional[float] = None    # s; default from the contact time scale
     max_step: Optional[float] = None      # s, SciPy's methods only
     jit: object = "auto"                  # modal kernel: numba-compiled (True), interpreted (False)
-    max_steps: int = 200_000              # refuse (up front, from an estimate) or stop beyond this
+    max_steps: int = 50_000               # refuse (up front, from an estimate) or stop beyond this
 
 
 @dataclass(frozen=True)

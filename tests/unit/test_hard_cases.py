@@ -42,11 +42,13 @@ def test_gravity_with_a_gap_takes_no_steps_in_flight():
     (["bodies.beam.modes.count=500", 'solver.method="DOP853"'], "solver.max_steps"),
     (['solver.method="DOP853"', "solver.max_step=1e-300"], "solver.max_steps"),
     (["bodies.beam.modes.count=300", "solver.max_steps=10000"], "solver.max_steps"),
+    (["bodies.beam.modes.count=500"], "solver.max_steps"),      # ~8e4 steps, 10 min: refused by default
     (["bodies.beam.modes.damping_ratio=1e6"], "bodies.beam.modes.damping_ratio"),
     (['solver.max_step=1e-6'], "solver.max_step"),
 ])
 def test_runs_that_would_hang_are_refused_up_front(overrides, field):
-    scene = "transverse-rigid" if "count=300" in overrides[0] else "transverse-free"
+    scene = "transverse-rigid" if overrides[0].startswith("bodies.beam.modes.count=") and \
+        not overrides[1:2] == ['solver.method="DOP853"'] else "transverse-free"
     with pytest.raises(SceneError, match=field.replace(".", r"\.")) as info:
         _run(scene, overrides)
     assert info.value.field == field

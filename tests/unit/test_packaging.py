@@ -1,0 +1,31 @@
+"""A non-editable install (`pip install .`) ships exactly the packages pyproject.toml lists:
+every folder of Python code in the repository must be among them."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+MAPPED = {"fem_impact": "fem_impact", "modal": "fem_impact.modal", "meshes": "fem_impact.meshes",
+          "compare": "fem_impact.compare"}
+
+
+def _listed():
+    if sys.version_info < (3, 11):
+        pytest.skip("tomllib is Python 3.11+")
+    import tomllib
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]["setuptools"]
+    return set(config["packages"]), config["package-dir"]
+
+
+def test_every_code_folder_is_an_installed_package():
+    listed, package_dir = _listed()
+    assert {v: k for k, v in package_dir.items()} == MAPPED
+    found = set()
+    for top, name in MAPPED.items():
+        for init in (ROOT / top).rglob("__init__.py"):
+            relative = init.parent.relative_to(ROOT / top).parts
+            found.add(".".join((name, *relative)))
+    assert found <= listed, f"packages missing from pyproject.toml: {sorted(found - listed)}"
+    assert listed <= found | {"fem_impact.scenes", "fem_impact.meshes"}, sorted(listed - found)

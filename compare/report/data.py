@@ -36,7 +36,10 @@ class ReportSettings:
     """Sizes of a report. Per kind ('axial' bars, 'transverse' beams): largest analytic
     and FE mode counts; n_min the smallest; the mesh study uses mesh_count FE modes on
     mesh_elements uniform meshes; direct_counts the full-FE meshes; crossval_count the
-    modes of the FE-vs-analytic tables."""
+    modes of the FE-vs-analytic tables. study_rtol is the tolerance of the convergence
+    studies' runs: at the default method's 1e-6 its error in e (~1e-9) is as large as the
+    change of e between the last mode counts of the rod's clamped–free modes, which then
+    spoils the fit of e(n); at 1e-8 it is ~1e-11 (tests/validation/test_kernel.py)."""
     quick: bool
     analytic_n_max: dict
     fe_n_max: dict
@@ -46,6 +49,7 @@ class ReportSettings:
     direct_counts: dict
     wave_rtol: float
     crossval_count: int
+    study_rtol: float = 1e-8
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -120,8 +124,13 @@ def scene_data(name) -> SceneData:
 def _tasks(sd: SceneData, s: ReportSettings):
     counts = mode_counts(s.analytic_n_max[sd.kind], s.n_min)
     fe_counts = mode_counts(s.fe_n_max[sd.kind], s.n_min)
-    return (study_tasks(sd.name, counts) + study_tasks(sd.name, fe_counts, source="fe")
-            + mesh_tasks(sd.name, s.mesh_count, s.mesh_elements))
+    tol = _study_overrides(s)
+    return (study_tasks(sd.name, counts, overrides=tol) + study_tasks(sd.name, fe_counts, source="fe", overrides=tol)
+            + mesh_tasks(sd.name, s.mesh_count, s.mesh_elements, overrides=tol))
+
+
+def _study_overrides(s: ReportSettings) -> tuple:
+    return (f"solver.rtol={s.study_rtol!r}",)
 
 
 def _count_keys(cache, prefix=""):
@@ -153,14 +162,15 @@ def _scene_run(sd, store):
 
 
 def _studies(sd, settings, cache, notes):
+    tol = _study_overrides(settings)
     sd.study = convergence_study(sd.name, mode_counts(settings.analytic_n_max[sd.kind],
                                                       settings.n_min), cache=cache,
-                                 progress=False)
+                                 overrides=tol, progress=False)
     sd.fe_study = convergence_study(sd.name, mode_counts(settings.fe_n_max[sd.kind],
                                                          settings.n_min),
-                                    source="fe", cache=cache, progress=False)
+                                    source="fe", cache=cache, overrides=tol, progress=False)
     sd.mesh = mesh_study(sd.name, settings.mesh_count, settings.mesh_elements,
-                         cache=cache, progress=False)
+                         cache=cache, overrides=tol, progress=False)
     notes += [f"{s.label}: {s.truncated}" for s in (sd.study, sd.fe_study) if s.truncated]
 
 

@@ -37,9 +37,10 @@ class ReportSettings:
     and FE mode counts; n_min the smallest; the mesh study uses mesh_count FE modes on
     mesh_elements uniform meshes; direct_counts the full-FE meshes; crossval_count the
     modes of the FE-vs-analytic tables. study_rtol is the tolerance of the convergence
-    studies' runs: at the default method's 1e-6 its error in e (~1e-9) is as large as the
-    change of e between the last mode counts of the rod's clamped–free modes, which then
-    spoils the fit of e(n); at 1e-8 it is ~1e-11 (tests/validation/test_kernel.py)."""
+    studies' runs per kind (None: the scene's own): for the rod, at the default method's
+    1e-6 the error in e (~1e-9) is as large as the change of e between the last counts of
+    its clamped–free modes, which spoils the fit of e(n); at 1e-8 it is ~1e-11
+    (tests/validation/test_kernel.py). The beams' e(n) still changes by ≥ 1e-8 there."""
     quick: bool
     analytic_n_max: dict
     fe_n_max: dict
@@ -49,7 +50,7 @@ class ReportSettings:
     direct_counts: dict
     wave_rtol: float
     crossval_count: int
-    study_rtol: float = 1e-8
+    study_rtol: dict = field(default_factory=lambda: {"axial": 1e-8, "transverse": None})
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -124,13 +125,14 @@ def scene_data(name) -> SceneData:
 def _tasks(sd: SceneData, s: ReportSettings):
     counts = mode_counts(s.analytic_n_max[sd.kind], s.n_min)
     fe_counts = mode_counts(s.fe_n_max[sd.kind], s.n_min)
-    tol = _study_overrides(s)
+    tol = _study_overrides(s, sd.kind)
     return (study_tasks(sd.name, counts, overrides=tol) + study_tasks(sd.name, fe_counts, source="fe", overrides=tol)
             + mesh_tasks(sd.name, s.mesh_count, s.mesh_elements, overrides=tol))
 
 
-def _study_overrides(s: ReportSettings) -> tuple:
-    return (f"solver.rtol={s.study_rtol!r}",)
+def _study_overrides(s: ReportSettings, kind: str) -> tuple:
+    rtol = s.study_rtol.get(kind)
+    return () if rtol is None else (f"solver.rtol={rtol!r}",)
 
 
 def _count_keys(cache, prefix=""):
@@ -162,7 +164,7 @@ def _scene_run(sd, store):
 
 
 def _studies(sd, settings, cache, notes):
-    tol = _study_overrides(settings)
+    tol = _study_overrides(settings, sd.kind)
     sd.study = convergence_study(sd.name, mode_counts(settings.analytic_n_max[sd.kind],
                                                       settings.n_min), cache=cache,
                                  overrides=tol, progress=False)

@@ -111,7 +111,7 @@ def estimated_steps(form, solver, duration):
     separation for good last about two contact times (the time limit only bounds them)."""
     span = 2.0 * duration
     if solver.method == MODAL_METHOD:
-        from fem_impact.kernel.driver import COUPLED_STEPS
+        from fem_impact.kernel.control import COUPLED_STEPS
         h = form.coupled_period * COUPLED_STEPS * (solver.rtol / 1e-6) ** 0.25
         return span / h if np.isfinite(h) else 0.0
     steps = 0.0

@@ -16,7 +16,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from fem_impact.kernel.oscillators import monomial_responses
+from fem_impact.kernel.oscillators import monomial_responses_into, new_work
 
 _ROOT5 = 1.0 / math.sqrt(5.0)
 NODES = np.array([0.0, 0.5 * (1.0 - _ROOT5), 0.5 * (1.0 + _ROOT5), 1.0])
@@ -78,48 +78,80 @@ def slot_for(C, F, h, level, cached):
 
 
 def fill(C, F, s, h):
-    """Compute the basis of step length h into slot s."""
-    w, z = F.w, F.z
-    D, V = monomial_responses(w, z, h, POINTS, 4)
+    """Compute the basis of step length h into slot s of the cache C."""
+    fill_slot(F.w, F.z, F.rigid, F.beta, F.g_modal, h, C.RL[s], C.RLV[s], C.A[s], C.B[s], C.RE[s],
+              C.REV[s], C.RQ[s], C.RQV[s], C.H[s], C.HV[s], C.H0[s], C.HV0[s], C.G[s], C.GV[s],
+              C.HE[s], C.HEV[s], C.HER[s], C.g_end[s], C.gv_end[s],
+              np.empty((5, POINTS.shape[0], F.n)), np.empty((5, POINTS.shape[0], F.n)), new_work())
     C.h[s] = h
-    for m in range(4):
+
+
+def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
+              G, GV, HE, HEV, HER, g_end, gv_end, D, V, work):
+    """Everything a step of length h (s) needs, for modes (ω, ζ) and contacts β, written
+    into one slot's arrays: the responses to each node's Lagrange basis at the points (RL,
+    RLV: (4, 5, modes)), to the error shape and the midpoint quartic at the end (RE, REV,
+    RQ, RQV), the free motion's coefficients at the points after the first (A, B), and
+    projected on the contacts: H (3K, 3K), H0 (3K, K), their rates, the response to the
+    constant forcing g_modal (G, GV at the nodes, g_end, gv_end at the end) and the error
+    shape's HE, HEV, HER (K, K). D, V (5, 5, modes) and `work` are scratch."""
+    N, nc = w.shape[0], beta.shape[0]
+    monomial_responses_into(w, z, h, POINTS, 5, D, V, work)
+    for j in range(N):
         for i in range(5):
-            C.RL[s, m, i] = LAG[m, 0] * D[0, i] + LAG[m, 1] * D[1, i] + LAG[m, 2] * D[2, i] + LAG[m, 3] * D[3, i]
-            C.RLV[s, m, i] = LAG[m, 0] * V[0, i] + LAG[m, 1] * V[1, i] + LAG[m, 2] * V[2, i] + LAG[m, 3] * V[3, i]
-    C.RE[s] = ERROR_SHAPE[0] * D[0, 3] + ERROR_SHAPE[1] * D[1, 3] + ERROR_SHAPE[2] * D[2, 3] + ERROR_SHAPE[3] * D[3, 3]
-    C.REV[s] = ERROR_SHAPE[0] * V[0, 3] + ERROR_SHAPE[1] * V[1, 3] + ERROR_SHAPE[2] * V[2, 3] + ERROR_SHAPE[3] * V[3, 3]
-    C.RQ[s] = QUARTIC[0] * D[0, 3]
-    C.RQV[s] = QUARTIC[0] * V[0, 3]
-    for p in range(1, 5):
-        C.RQ[s] += QUARTIC[p] * D[p, 3]
-        C.RQV[s] += QUARTIC[p] * V[p, 3]
-    wd = w * np.sqrt(1.0 - z * z)
-    safe = np.where(wd > 0.0, wd, 1.0)
-    for i in range(4):
-        tau = POINTS[i + 1] * h
-        decay = np.exp(-z * w * tau)
-        C.A[s, i] = decay * np.cos(wd * tau)
-        C.B[s, i] = decay * np.where(wd > 0.0, np.sin(wd * tau) / safe, tau)
-    beta = F.beta
-    nc = beta.shape[0]
-    rigid_beta = beta * F.rigid
+            for m in range(4):
+                acc, acc_v = 0.0, 0.0
+                for p in range(4):
+                    acc += LAG[m, p] * D[p, i, j]
+                    acc_v += LAG[m, p] * V[p, i, j]
+                RL[m, i, j], RLV[m, i, j] = acc, acc_v
+        re, rev, rq, rqv = 0.0, 0.0, 0.0, 0.0
+        for p in range(4):
+            re += ERROR_SHAPE[p] * D[p, 3, j]
+            rev += ERROR_SHAPE[p] * V[p, 3, j]
+        for p in range(5):
+            rq += QUARTIC[p] * D[p, 3, j]
+            rqv += QUARTIC[p] * V[p, 3, j]
+        RE[j], REV[j], RQ[j], RQV[j] = re, rev, rq, rqv
+        wd = w[j] * math.sqrt(1.0 - z[j] * z[j])
+        for i in range(4):
+            tau = POINTS[i + 1] * h
+            decay = math.exp(-z[j] * w[j] * tau)
+            A[i, j] = decay * math.cos(wd * tau)
+            B[i, j] = decay * (math.sin(wd * tau) / wd if wd > 0.0 else tau)
+        total_end, total_end_v = 0.0, 0.0
+        for m in range(4):
+            total_end += RL[m, 3, j]
+            total_end_v += RLV[m, 3, j]
+        g_end[j], gv_end[j] = total_end * g_modal[j], total_end_v * g_modal[j]
     for k in range(nc):
         for l in range(nc):
-            bb = beta[k] * beta[l]
             for i in range(3):
-                C.H0[s, 3 * k + i, l] = bb @ C.RL[s, 0, i + 1]
-                C.HV0[s, 3 * k + i, l] = bb @ C.RLV[s, 0, i + 1]
+                H0[3 * k + i, l] = _projected(beta, k, l, RL[0, i + 1])
+                HV0[3 * k + i, l] = _projected(beta, k, l, RLV[0, i + 1])
                 for m in range(3):
-                    C.H[s, 3 * k + i, 3 * l + m] = bb @ C.RL[s, m + 1, i + 1]
-                    C.HV[s, 3 * k + i, 3 * l + m] = bb @ C.RLV[s, m + 1, i + 1]
-            C.HE[s, k, l] = bb @ C.RE[s]
-            C.HEV[s, k, l] = bb @ C.REV[s]
-            C.HER[s, k, l] = (rigid_beta[k] * beta[l]) @ C.REV[s]
-    total = C.RL[s, 0] + C.RL[s, 1] + C.RL[s, 2] + C.RL[s, 3]          # response to constant forcing
-    total_v = C.RLV[s, 0] + C.RLV[s, 1] + C.RLV[s, 2] + C.RLV[s, 3]
-    for k in range(nc):
+                    H[3 * k + i, 3 * l + m] = _projected(beta, k, l, RL[m + 1, i + 1])
+                    HV[3 * k + i, 3 * l + m] = _projected(beta, k, l, RLV[m + 1, i + 1])
+            HE[k, l] = _projected(beta, k, l, RE)
+            HEV[k, l] = _projected(beta, k, l, REV)
+            acc = 0.0
+            for j in range(N):
+                if rigid[j]:
+                    acc += beta[k, j] * beta[l, j] * REV[j]
+            HER[k, l] = acc
         for i in range(3):
-            C.G[s, k, i] = (beta[k] * total[i + 1]) @ F.g_modal
-            C.GV[s, k, i] = (beta[k] * total_v[i + 1]) @ F.g_modal
-    C.g_end[s] = total[3] * F.g_modal
-    C.gv_end[s] = total_v[3] * F.g_modal
+            acc, acc_v = 0.0, 0.0
+            for j in range(N):
+                total = RL[0, i + 1, j] + RL[1, i + 1, j] + RL[2, i + 1, j] + RL[3, i + 1, j]
+                total_v = RLV[0, i + 1, j] + RLV[1, i + 1, j] + RLV[2, i + 1, j] + RLV[3, i + 1, j]
+                acc += beta[k, j] * total * g_modal[j]
+                acc_v += beta[k, j] * total_v * g_modal[j]
+            G[k, i], GV[k, i] = acc, acc_v
+
+
+def _projected(beta, k, l, response):
+    """Σⱼ β_kj β_lj r_j: a modal response seen from contact k for a force at contact l."""
+    acc = 0.0
+    for j in range(beta.shape[1]):
+        acc += beta[k, j] * beta[l, j] * response[j]
+    return acc

@@ -61,36 +61,38 @@ def node_states(F, C, s, eta0, vel0, f):
 
 
 def newton_update(F, C, s, u, gamma, rate, active, memory):
-    """One Newton step on the active contacts' node forces (in place); returns |Δu|∞.
-    The system (3 unknowns per active contact) is small: plain loops, no allocations that
-    grow with the mode count. J = I + ∂F/∂γ·H + ∂F/∂γ̇·H_v (H_v: the rates' response)."""
-    na = 0
-    for k in range(active.shape[0]):
-        if active[k]:
-            na += 1
-    if na == 0:
-        return 0.0
-    n3 = 3 * na
-    sel = np.empty(n3, dtype=np.int64)
-    J = np.zeros((n3, n3))
-    r = np.empty(n3)
-    slope = np.empty(n3)
-    slope_rate = np.empty(n3)
+    """`contact_newton` with the laws of F, the responses of slot s and fresh scratch."""
+    n3 = 3 * u.shape[0]
+    return contact_newton(F.law, F.law_params, C.H[s], C.HV[s], u, gamma, rate, active, memory,
+                          np.empty((n3, n3)), np.empty(n3), np.empty(n3), np.empty(n3),
+                          np.empty(n3, dtype=np.int64), np.empty(n3))
+
+
+def contact_newton(law, law_params, H, HV, u, gamma, rate, active, memory, J, r, slope,
+                   slope_rate, sel, du):
+    """One Newton step on the active contacts' node forces u (N, in place); returns |Δu|∞.
+    J = I + ∂F/∂γ·H + ∂F/∂γ̇·H_v (H, H_v: the indentations' and rates' responses to the node
+    forces, m/N, m/(N·s)), 3 unknowns per active contact. J, r, slope, slope_rate, sel, du
+    are scratch of size 3K."""
     a = 0
     for k in range(active.shape[0]):
         if not active[k]:
             continue
         for i in range(3):
-            force, d_gamma, d_rate = contact_law(F, k, gamma[k, 1 + i], rate[k, 1 + i], memory)
+            force, d_gamma, d_rate = laws.contact_force(law[k], law_params[k], gamma[k, 1 + i],
+                                                        rate[k, 1 + i], memory[k])
             sel[3 * a + i] = 3 * k + i
             r[3 * a + i] = u[k, 1 + i] - force
             slope[3 * a + i], slope_rate[3 * a + i] = d_gamma, d_rate
         a += 1
+    n3 = 3 * a
+    if n3 == 0:
+        return 0.0
     for row in range(n3):
-        for col in range(n3):
-            J[row, col] = slope[row] * C.H[s, sel[row], sel[col]] + slope_rate[row] * C.HV[s, sel[row], sel[col]]
+        for c in range(n3):
+            J[row, c] = slope[row] * H[sel[row], sel[c]] + slope_rate[row] * HV[sel[row], sel[c]]
         J[row, row] += 1.0
-    du = small_solve(J, r)
+    small_solve(J, r, du, n3)
     change = 0.0
     a = 0
     for k in range(active.shape[0]):
@@ -103,10 +105,9 @@ def newton_update(F, C, s, u, gamma, rate, active, memory):
     return change
 
 
-def small_solve(A, b):
-    """x with A x = b for a small dense system (Gaussian elimination, partial pivoting);
-    A and b are overwritten."""
-    n = b.shape[0]
+def small_solve(A, b, x, n):
+    """x[:n] with A[:n, :n] x = b[:n] for a small dense system (Gaussian elimination,
+    partial pivoting); A and b are overwritten."""
     for c in range(n):
         p = c
         for r in range(c + 1, n):
@@ -121,64 +122,17 @@ def small_solve(A, b):
             for j in range(c, n):
                 A[r, j] -= f * A[c, j]
             b[r] -= f * b[c]
-    x = np.empty(n)
     for r in range(n - 1, -1, -1):
         acc = b[r]
         for j in range(r + 1, n):
             acc -= A[r, j] * x[j]
         x[r] = acc / A[r, r]
-    return x
 
 
-def linear_base(F, C, s, eta0, vel0, u):
-    """Indentations and rates at the nodes without the unknown forces (contacts, 4): column
-    0 at the step start, columns 1..3 from the free motion, gravity and the start force."""
-    fe, fv = free_nodes(F, C, s, eta0, vel0)
-    nc = F.beta.shape[0]
-    base = np.empty((nc, 4))
-    base_rate = np.empty((nc, 4))
-    projected, projected_rate = F.beta @ fe[:3].T, F.beta @ fv[:3].T
-    for k in range(nc):
-        base[k, 0] = F.gamma_offset[k] + F.beta[k] @ eta0
-        base_rate[k, 0] = F.beta[k] @ vel0
-        for i in range(3):
-            acc = F.gamma_offset[k] + projected[k, i] + C.G[s, k, i]
-            acc_rate = projected_rate[k, i] + C.GV[s, k, i]
-            for l in range(nc):
-                acc -= C.H0[s, 3 * k + i, l] * u[l, 0]
-                acc_rate -= C.HV0[s, 3 * k + i, l] * u[l, 0]
-            base[k, 1 + i], base_rate[k, 1 + i] = acc, acc_rate
-    return base, base_rate
-
-
-def linear_gammas(C, s, base, base_rate, u):
-    """Indentations and rates at the nodes: the bases minus the responses H u, H_v u."""
-    nc = base.shape[0]
-    gamma, rate = base.copy(), base_rate.copy()
-    for k in range(nc):
-        for i in range(3):
-            acc, acc_rate = 0.0, 0.0
-            for l in range(nc):
-                for m in range(3):
-                    acc += C.H[s, 3 * k + i, 3 * l + m] * u[l, 1 + m]
-                    acc_rate += C.HV[s, 3 * k + i, 3 * l + m] * u[l, 1 + m]
-            gamma[k, 1 + i] -= acc
-            rate[k, 1 + i] -= acc_rate
-    return gamma, rate
-
-
-def solve_linear(F, C, s, eta0, vel0, u, active, tol, memory):
-    """Newton on the contact forces of a linear scene; u (contacts, 4) holds the start
-    values in column 0 and the guess, and is overwritten. Returns (converged, γ, γ̇ at
-    the nodes)."""
-    base, base_rate = linear_base(F, C, s, eta0, vel0, u)
-    for _ in range(MAX_ITERATIONS):
-        gamma, rate = linear_gammas(C, s, base, base_rate, u)
-        if newton_update(F, C, s, u, gamma, rate, active, memory) <= tol:
-            gamma, rate = linear_gammas(C, s, base, base_rate, u)
-            return True, gamma, rate
-    gamma, rate = linear_gammas(C, s, base, base_rate, u)
-    return False, gamma, rate
+def embedded_defect(u, k):
+    """The cubic's node value at s = c₂ minus the embedded quadratic's through the other
+    three nodes, for row k of node values u (the local error's force, N)."""
+    return u[k, 2] - (QUAD_AT_C2[0] * u[k, 0] + QUAD_AT_C2[1] * u[k, 1] + QUAD_AT_C2[2] * u[k, 3])
 
 
 def collocate(F, L, C, s, eta, vel, u0, rest0, u_guess, rest_guess, active, tol_force, tol_rest,
@@ -192,11 +146,8 @@ def collocate(F, L, C, s, eta, vel, u0, rest0, u_guess, rest_guess, active, tol_
             u[k, 1:] = 0.0
     rest = rest_guess.copy()
     rest[0] = rest0
-    if F.linear:
-        ok, gamma, rate = solve_linear(F, C, s, eta, vel, u, active, tol_force, memory)
-    else:
-        ok, gamma, rate = solve_nonlinear(F, L, C, s, eta, vel, u, rest, active, tol_force,
-                                          tol_rest, memory)
+    ok, gamma, rate = solve_nonlinear(F, L, C, s, eta, vel, u, rest, active, tol_force, tol_rest,
+                                      memory)
     return ok, u, rest, gamma, rate
 
 
@@ -267,19 +218,10 @@ def anderson(past_g, past_r, stored, last, g, r):
     return g - coef @ dg
 
 
-def end_state(F, C, s, eta0, vel0, u, rest, linear):
-    """(η, η̇) at the step end."""
+def end_state(F, C, s, eta0, vel0, u, rest):
+    """(η, η̇) at the step end of a nonlinear scene."""
     h = C.h[s]
     eta, vel = free_motion(F.w, F.z, eta0, vel0, h)
-    if linear:
-        eta = eta + C.g_end[s]
-        vel = vel + C.gv_end[s]
-        for k in range(u.shape[0]):
-            load = u[k, 0] * C.RL[s, 0, 3] + u[k, 1] * C.RL[s, 1, 3] + u[k, 2] * C.RL[s, 2, 3] + u[k, 3] * C.RL[s, 3, 3]
-            load_v = u[k, 0] * C.RLV[s, 0, 3] + u[k, 1] * C.RLV[s, 1, 3] + u[k, 2] * C.RLV[s, 2, 3] + u[k, 3] * C.RLV[s, 3, 3]
-            eta = eta - load * F.beta[k]
-            vel = vel - load_v * F.beta[k]
-        return eta, vel
     f = forcing(F, rest, u)
     for m in range(4):
         eta = eta + C.RL[s, m, 3] * f[m]
@@ -287,18 +229,20 @@ def end_state(F, C, s, eta0, vel0, u, rest, linear):
     return eta, vel
 
 
-def error_norm(F, C, s, u, rest, linear, tol_gamma, tol_rate):
-    """Scaled local error (≤ 1 accepts the step): response at the step end to the cubic
-    minus the embedded quadratic, on γ, γ̇ and the rigid part of γ̇ of every contact."""
-    d = u[:, 2] - (QUAD_AT_C2[0] * u[:, 0] + QUAD_AT_C2[1] * u[:, 1] + QUAD_AT_C2[2] * u[:, 3])
+def error_norm(F, C, s, u, rest, tol_gamma, tol_rate):
+    """Scaled local error (≤ 1 accepts the step) of a nonlinear scene: response at the step
+    end to the cubic minus the embedded quadratic (contact forces and the rest forcing), on
+    γ, γ̇ and the rigid part of γ̇ of every contact."""
+    d = np.empty(u.shape[0])
+    for k in range(u.shape[0]):
+        d[k] = embedded_defect(u, k)
     d_gamma = -(C.HE[s] @ d)
     d_rate = -(C.HEV[s] @ d)
     d_rigid = -(C.HER[s] @ d)
-    if not linear:
-        defect = rest[2] - (QUAD_AT_C2[0] * rest[0] + QUAD_AT_C2[1] * rest[1] + QUAD_AT_C2[2] * rest[3])
-        d_gamma = d_gamma + F.beta @ (C.RE[s] * defect)
-        d_rate = d_rate + F.beta @ (C.REV[s] * defect)
-        d_rigid = d_rigid + (F.beta * F.rigid) @ (C.REV[s] * defect)
+    defect = rest[2] - (QUAD_AT_C2[0] * rest[0] + QUAD_AT_C2[1] * rest[1] + QUAD_AT_C2[2] * rest[3])
+    d_gamma = d_gamma + F.beta @ (C.RE[s] * defect)
+    d_rate = d_rate + F.beta @ (C.REV[s] * defect)
+    d_rigid = d_rigid + (F.beta * F.rigid) @ (C.REV[s] * defect)
     return max(np.abs(d_gamma).max() / tol_gamma, np.abs(d_rate).max() / tol_rate,
                np.abs(d_rigid).max() / tol_rate)
 

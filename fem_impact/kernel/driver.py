@@ -20,22 +20,17 @@ import numpy as np
 from fem_impact.kernel import collocation as col
 from fem_impact.kernel import events as ev
 from fem_impact.kernel import flight
-from fem_impact.kernel.basis import NEXT, WEIGHTS, ladder, new_cache, slot_for
+from fem_impact.kernel.basis import NEXT, ladder, new_cache, slot_for
+from fem_impact.kernel.control import (COUPLED_STEPS, END_FAILED, END_SEPARATED, END_STEPS, END_TIME,
+                                       FIRST_STEP, FLIGHT_MIN, UNDERFLOW, accepted, rejected)
+from fem_impact.kernel.linear import contact_zeros, updated_memory, viscous_work
 from fem_impact.kernel.record import add_event, append, new_record, trimmed
 from fem_impact.laws import dispatch as laws
 
-END_CONTACT, END_SEPARATED, END_TIME, END_STUCK, END_STEPS, END_FAILED = 1, 2, 3, 4, 5, 6
-SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 4.0
-FIRST_STEP = 1e-3             # of the contact-time scale, at t = 0 and after a contact starts
-# A clamped frame makes its highest mode strongly nonlinear (docs/kernel.md §5): steps then
-# resolve that mode, h ≤ COUPLED_STEPS·(rtol/1e-6)^¼/ω_c, calibrated so that the error in e
-# stays near 0.5 % of rtol as on the other scenes (benchmarks/kernel_speed.py shows it).
-COUPLED_STEPS = 6.7
-FLIGHT_MIN = 1e-4             # of the contact time: the shortest free-flight step
-
 
 def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):
-    """Integrate from t = 0 until separated for good, t_end or max_steps. Returns
+    """Integrate a nonlinear scene (linear ones: `linear.run_linear`) from t = 0 until
+    separated for good, t_end or max_steps. Returns
     (steps, Record, events (E, 3) [t, k, ±1], end code, end time, η, η̇, modal-damping and
     viscous energy, memories at the end)."""
     N, K = F.n, F.beta.shape[0]
@@ -59,34 +54,19 @@ def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):
         rest_guess[m] = rest0
     end_code = END_STEPS
     ever = active.any()
+    zeros = np.zeros(K)
     while S < max_steps:
         if t >= t_end:
             end_code = END_TIME
             break
-        zeros = contact_zeros(F, memory)
-        if not active.any() and F.linear:
-            if ever and flight.separated_for_good(F, eta, vel, zeros):
-                end_code = END_SEPARATED
-                break
-            kind, t1, e1, v1, k = flight.first_contact(F, eta, vel, t, t_end, FLIGHT_MIN * F.duration, zeros)
-            if t1 > t:
-                R, S = append(R, S, t, t1 - t, eta, vel, np.zeros((K, 4)), rest_guess, active,
-                              damping, viscous, memory, np.zeros((K, 4)))
-                damping += col.dissipated(F, t1 - t, eta, vel, rest_guess, rest_guess)
-            t, eta, vel = t1, e1, v1
-            if kind != 1:
-                end_code = END_SEPARATED if kind == 2 else (END_TIME if kind == 3 else END_STUCK)
-                break
-            events, ne = add_event(events, ne, t, k, 1.0)
-            active[k], ever = True, True
-            level, h = 0, h_ref
-            u_guess[:] = 0.0
-            continue
+        contact_zeros(F.law, F.law_params, memory, zeros)
         if not active.any():
             # free flight of a nonlinear scene: no longer than the bounds say a contact
             # cannot close (flight.safe_interval), so no brief re-contact is stepped over
             _, g_now, r_now = col.nonlinear_forcing(F, L, eta, vel, u0)
-            safe = max(flight.safe_interval(F, eta, vel, g_now - zeros, r_now), FLIGHT_MIN * F.duration)
+            safe = max(flight.safe_interval(F.w, F.z, F.rigid, F.beta, F.gamma_offset, F.g_modal,
+                                            F.gravity_on, eta, vel, g_now - zeros, r_now),
+                       FLIGHT_MIN * F.duration)
             if safe < h:
                 level, h = ladder(h_ref, safe)
         cached = h < t_end - t
@@ -97,41 +77,42 @@ def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):
                                                  active, tols[0], tols[1], memory)
         if not ok:
             level, h = ladder(h_ref, 0.25 * h)
-            if h < 1e-14 * max(t, F.duration):
+            if h < UNDERFLOW * max(t, F.duration):
                 end_code = END_FAILED
                 break
             continue
-        err = col.error_norm(F, C, s, u, rest, F.linear, tol_gamma, tol_rate)
-        if not F.linear and err <= 1.0:
-            e_end, v_end = col.end_state(F, C, s, eta, vel, u, rest, False)
+        err = col.error_norm(F, C, s, u, rest, tol_gamma, tol_rate)
+        if err <= 1.0:
+            e_end, v_end = col.end_state(F, C, s, eta, vel, u, rest)
             err = max(err, col.midpoint_error(F, L, C, s, eta, vel, e_end, v_end, u, rest,
                                               tol_gamma, tol_rate, tol_energy, memory))
         if err > 1.0:
-            level, h = ladder(h_ref, min(h * max(MIN_FACTOR, SAFETY * err ** -0.25), h_max))
+            level, h = rejected(h_ref, h, err, h_max)
             continue
-        k_ev, direction, kind = ev.first_switch(F, active, gamma, rate, memory)
+        k_ev, direction, kind = ev.first_switch(F.law, F.law_params, F.with_memory, active, gamma, rate,
+                                                memory)
         if k_ev >= 0:
             values = np.empty(4)
-            for i in range(4):
-                values[i] = ev.switch_value(F, kind, k_ev, gamma[k_ev, i], rate[k_ev, i], memory)
+            ev.node_switch_values(F.law, F.law_params, kind, k_ev, gamma, rate, memory, values)
             s, u, rest, gamma, rate = ev.shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active,
                                                  tols, memory, values, k_ev, direction, kind)
         step = C.h[s]
         R, S = append(R, S, t, step, eta, vel, u, rest, active, damping, viscous, memory, gamma)
-        eta1, vel1 = col.end_state(F, C, s, eta, vel, u, rest, F.linear)
+        eta1, vel1 = col.end_state(F, C, s, eta, vel, u, rest)
         if F.damping_on:
             f = col.forcing(F, rest, u)
             node_vel = col.node_states(F, C, s, eta, vel, f)[1] if F.damping_off.shape[0] else f
             damping += col.dissipated(F, step, eta, vel, f, node_vel)
         if F.rate_dependent:
-            viscous += viscous_work(F, step, active, gamma, rate, memory)
+            viscous += viscous_work(F.law, F.law_params, step, active, gamma, rate, memory)
         eta, vel = eta1, vel1
         if not (np.isfinite(eta).all() and np.isfinite(vel).all()):
             end_code = END_FAILED
             break
         t += step
         if F.with_memory:
-            memory = updated_memory(F, gamma, rate, memory, k_ev if kind == ev.BRANCH else -1)
+            memory = memory.copy()
+            updated_memory(F.law, F.law_params, gamma, rate, memory, k_ev if kind == ev.BRANCH else -1)
         u0 = u[:, 3].copy()
         rest0 = rest[3].copy()
         u_guess, rest_guess = u @ NEXT.T, (rest.T @ NEXT.T).T.copy()
@@ -143,47 +124,17 @@ def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):
             if direction > 0:
                 level, h = 0, h_ref
             continue
-        if not active.any() and ever and flight.separated_for_good(F, eta, vel, contact_zeros(F, memory)):
-            end_code = END_SEPARATED
-            break
-        level, h = ladder(h_ref, min(h * min(MAX_FACTOR, SAFETY * max(err, 1e-12) ** -0.25), h_max))
+        if not active.any() and ever:
+            contact_zeros(F.law, F.law_params, memory, zeros)
+            if flight.separated_for_good(F.w, F.z, F.rigid, F.beta, F.gamma_offset, F.g_modal,
+                                         F.gravity_on, eta, vel, zeros):
+                end_code = END_SEPARATED
+                break
+        level, h = accepted(h_ref, h, err, h_max)
     return S, trimmed(R, S), events[:ne], end_code, t, eta, vel, damping, viscous, memory
 
 
 def start_rest(F, L, eta, vel, u):
     """The forcing other than the contact forces at the start state."""
-    if F.linear:
-        return F.g_modal.copy()
     f, _, _ = col.nonlinear_forcing(F, L, eta, vel, u)
     return f + u @ F.beta
-
-
-def contact_zeros(F, memory):
-    """Per contact, the indentation at which its force vanishes (m)."""
-    out = np.zeros(F.beta.shape[0])
-    for k in range(out.shape[0]):
-        out[k] = laws.contact_zero(F.law[k], F.law_params[k], memory[k])
-    return out
-
-
-def updated_memory(F, gamma, rate, memory, switched):
-    """The laws' memories after a step ending at (γ, γ̇) (column 3); `switched` is the
-    contact whose law changed branch there (−1 for none)."""
-    out = memory.copy()
-    for k in range(memory.shape[0]):
-        out[k] = laws.update_memory(F.law[k], F.law_params[k], gamma[k, 3], rate[k, 3], memory[k],
-                                    k == switched)
-    return out
-
-
-def viscous_work(F, h, active, gamma, rate, memory):
-    """Energy the viscous contact laws took over a step (J), Lobatto quadrature of their
-    dissipation rate on the node values (the force and rate are smooth within a step)."""
-    total = 0.0
-    for k in range(active.shape[0]):
-        if not active[k]:
-            continue
-        for i in range(4):
-            _, _, rate_v = laws.power_split(F.law[k], F.law_params[k], gamma[k, i], rate[k, i], memory[k])
-            total += h * WEIGHTS[i] * rate_v
-    return total

@@ -16,31 +16,54 @@ from fem_impact.laws import dispatch as laws
 
 CONTACT, BRANCH = 0, 1
 MAX_EVENT_ITERATIONS = 60
+ROUND_OFF_BRACKET = 4e-16          # relative width at which a switch's bracket is round-off
+CONTACT_ROUND_OFF = 1e-15          # |γ − γ₀| at a located contact switch, of v·t_c
 
 
-def switch_value(F, kind, k, gamma, rate, memory):
+def switch_value(law, law_params, kind, k, gamma, rate, memory):
     """The switching function of kind CONTACT or BRANCH for contact k at (γ, γ̇)."""
     if kind == CONTACT:
-        return gamma - laws.contact_zero(F.law[k], F.law_params[k], memory[k])
-    return laws.branch_switch(F.law[k], F.law_params[k], gamma, rate, memory[k])
+        return gamma - laws.contact_zero(law[k], law_params[k], memory[k])
+    return laws.branch_switch(law[k], law_params[k], gamma, rate, memory[k])
 
 
-def first_switch(F, active, gamma, rate, memory):
+def first_switch(law, law_params, with_memory, active, gamma, rate, memory):
     """(contact, direction, kind) of the switch that shows first at the nodes, or (−1, 0, 0):
     direction +1 a contact starts, −1 it ends or a branch changes."""
     best, direction, kind, first = -1, 0.0, CONTACT, 5
     for k in range(active.shape[0]):
         for i in range(1, 4):
-            value = switch_value(F, CONTACT, k, gamma[k, i], rate[k, i], memory)
+            value = switch_value(law, law_params, CONTACT, k, gamma[k, i], rate[k, i], memory)
             if (value < 0.0) if active[k] else (value > 0.0):
                 if i < first:
                     best, direction, kind, first = k, (-1.0 if active[k] else 1.0), CONTACT, i
                 break
-            if active[k] and F.with_memory and switch_value(F, BRANCH, k, gamma[k, i], rate[k, i], memory) < 0.0:
+            if active[k] and with_memory and \
+                    switch_value(law, law_params, BRANCH, k, gamma[k, i], rate[k, i], memory) < 0.0:
                 if i < first:
                     best, direction, kind, first = k, -1.0, BRANCH, i
                 break
     return best, direction, kind
+
+
+def node_switch_values(law, law_params, kind, k, gamma, rate, memory, values):
+    """The switching function of (k, kind) at the four nodes, into values (4,)."""
+    for i in range(4):
+        values[i] = switch_value(law, law_params, kind, k, gamma[k, i], rate[k, i], memory)
+
+
+def bracket(lo, hi, trial, g, prev_h, prev_g, direction):
+    """One update of the search for a switch at a step's end: (lo, hi, accepted, next
+    trial). `accepted`: the switch no longer lies beyond `trial` (it becomes the bracket's
+    upper end); the next trial is the secant through the last two, which the caller keeps
+    inside (lo, hi)."""
+    beyond = (g > 0.0) if direction < 0 else (g < 0.0)
+    if beyond:
+        lo = trial
+    else:
+        hi = trial
+    nxt = trial - g * (trial - prev_h) / (g - prev_g) if g != prev_g else 0.5 * (lo + hi)
+    return lo, hi, not beyond, nxt
 
 
 def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, values, k,
@@ -58,25 +81,22 @@ def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, valu
     trial = h * cubic_root(values, direction)
     prev_h, prev_g = hi, values[3]
     # a contact: |γ − γ₀| at round-off; a branch (mixed units): only the bracket ends it
-    scale = 1e-15 * F.speed * F.duration if kind == CONTACT else 0.0
+    scale = CONTACT_ROUND_OFF * F.speed * F.duration if kind == CONTACT else 0.0
     for _ in range(MAX_EVENT_ITERATIONS):
         if not lo < trial < hi:
             trial = 0.5 * (lo + hi)
         s = slot_for(C, F, trial, 0, False)
         ok, u1, r1, gam, rat = col.collocate(F, L, C, s, eta, vel, u0, rest0, u, rest, active,
                                              tols[0], tols[1], memory)
-        g = switch_value(F, kind, k, gam[k, 3], rat[k, 3], memory)
+        g = switch_value(F.law, F.law_params, kind, k, gam[k, 3], rat[k, 3], memory)
         if abs(g) <= scale or g == 0.0:                      # at the switch, to round-off
             found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
             break
-        if (g > 0.0) if direction < 0 else (g < 0.0):        # the switch still lies beyond
-            lo = trial
-        else:
-            hi = trial
+        lo, hi, accepted, nxt = bracket(lo, hi, trial, g, prev_h, prev_g, direction)
+        if accepted:
             found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
-        if hi - lo <= 4e-16 * hi:
+        if hi - lo <= ROUND_OFF_BRACKET * hi:
             break
-        nxt = trial - g * (trial - prev_h) / (g - prev_g) if g != prev_g else 0.5 * (lo + hi)
         prev_h, prev_g = trial, g
         trial = nxt
     if not found:                                             # no trial beyond: the full step
@@ -90,16 +110,21 @@ def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, valu
 def cubic_root(values, direction):
     """s in (0, 1] where the cubic through `values` at the nodes first changes sign the
     way `direction` says (−1: from > 0 to < 0), by bisection in the first bracketing pair."""
-    c = LAG.T @ values
+    c0 = c1 = c2 = c3 = 0.0
+    for m in range(4):
+        c0 += LAG[m, 0] * values[m]
+        c1 += LAG[m, 1] * values[m]
+        c2 += LAG[m, 2] * values[m]
+        c3 += LAG[m, 3] * values[m]
     lo, hi = 0.0, 1.0
     for i in range(1, 4):
         if (values[i] < 0.0) if direction < 0 else (values[i] > 0.0):
             lo, hi = NODES[i - 1], NODES[i]
             break
-    g_lo = c[0] + lo * (c[1] + lo * (c[2] + lo * c[3]))
+    g_lo = c0 + lo * (c1 + lo * (c2 + lo * c3))
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        g = c[0] + mid * (c[1] + mid * (c[2] + mid * c[3]))
+        g = c0 + mid * (c1 + mid * (c2 + mid * c3))
         if (g > 0.0) == (g_lo > 0.0):
             lo, g_lo = mid, g
         else:

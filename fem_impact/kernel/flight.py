@@ -10,6 +10,9 @@ mode j about its equilibrium. Hence (docs/kernel.md §4):
   the gap while the rigid motion separates the bodies;
 * otherwise γ_k cannot reach 0 sooner than the bound |γ̇_k| ≤ |ν| + |a|τ + Σ |β_kj| ω_j A_j
   allows, so the run marches in safe steps and locates a sign change on the closed form.
+
+Plain arrays in (modes ω, ζ, which are rigid, contact directions β (K, modes), offsets γ₀,
+modal gravity g), scalar loops: compiled with the linear core, interpreted elsewhere.
 """
 
 from __future__ import annotations
@@ -18,64 +21,70 @@ import math
 
 import numpy as np
 
-from fem_impact.kernel.oscillators import free_motion, monomial_responses
+from fem_impact.kernel.oscillators import free_motion_into, mode_responses, new_work
 
 MAX_MARCH = 200_000
+_AT_END = np.array([1.0])
 
 
-def state_after(F, eta, vel, tau):
-    """(η, η̇) after τ (s) of contact-free motion from (η, η̇)."""
-    e, v = free_motion(F.w, F.z, eta, vel, tau)
-    if F.gravity_on and tau > 0.0:
-        D, V = monomial_responses(F.w, F.z, tau, np.array([1.0]), 0)
-        e = e + F.g_modal * D[0, 0]
-        v = v + F.g_modal * V[0, 0]
-    return e, v
+def state_after_into(w, z, g_modal, gravity_on, eta, vel, tau, out_eta, out_vel, D1, V1, work):
+    """(η, η̇) after τ (s) of contact-free motion from (η, η̇), into out_eta, out_vel;
+    D1, V1 (1, 1, 1) and `work` are scratch for the response to gravity."""
+    free_motion_into(w, z, eta, vel, tau, out_eta, out_vel)
+    if gravity_on and tau > 0.0:
+        for j in range(w.shape[0]):
+            mode_responses(w[j], z[j], tau, _AT_END, 1, D1, V1, 0, work)
+            out_eta[j] += g_modal[j] * D1[0, 0, 0]
+            out_vel[j] += g_modal[j] * V1[0, 0, 0]
 
 
-def equilibrium(F):
-    """Static deflection of the elastic modes under gravity (zero for rigid modes)."""
-    safe = np.where(F.rigid, 1.0, F.w)
-    return np.where(F.rigid, 0.0, F.g_modal / (safe * safe))
+def state_after(w, z, g_modal, gravity_on, eta, vel, tau):
+    """(η, η̇) after τ (s) of contact-free motion (new arrays)."""
+    out_eta, out_vel = np.empty(w.shape[0]), np.empty(w.shape[0])
+    D1, V1 = np.empty((1, 1, 1)), np.empty((1, 1, 1))
+    state_after_into(w, z, g_modal, gravity_on, eta, vel, tau, out_eta, out_vel, D1, V1, new_work())
+    return out_eta, out_vel
 
 
-def amplitudes(F, eta, vel):
-    """Amplitude A_j of each elastic mode's oscillation about its equilibrium (0 for rigid)."""
-    d = eta - equilibrium(F)
-    wd = F.w * np.sqrt(1.0 - F.z * F.z)
-    safe = np.where(F.rigid, 1.0, wd)
-    out = np.sqrt(d * d + ((vel + F.z * F.w * d) / safe) ** 2)
-    return np.where(F.rigid, 0.0, out)
-
-
-def bounds(F, eta, vel, k):
+def bounds(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, k):
     """(γ_rig, ν, a, B, V, D2) of contact k: rigid part of γ, its rate and acceleration,
-    and bounds on the elastic part, its rate and the second derivative of γ."""
-    beta = F.beta[k]
-    rigid = F.rigid
-    A = amplitudes(F, eta, vel)
-    g_rig = F.gamma_offset[k] + (beta * rigid) @ eta + (beta * ~rigid) @ equilibrium(F)
-    nu = (beta * rigid) @ vel
-    acc = (beta * rigid) @ F.g_modal if F.gravity_on else 0.0
-    ab = np.abs(beta)
-    return g_rig, nu, acc, ab @ A, (ab * F.w) @ A, abs(acc) + (ab * F.w * F.w) @ A
+    and bounds on the elastic part, its rate and the second derivative of γ (m, m/s, m/s²)."""
+    g_rig, nu, acc, B, Vb, D2 = gamma_offset[k], 0.0, 0.0, 0.0, 0.0, 0.0
+    for j in range(w.shape[0]):
+        b = beta[k, j]
+        if rigid[j]:
+            g_rig += b * eta[j]
+            nu += b * vel[j]
+            if gravity_on:
+                acc += b * g_modal[j]
+            continue
+        equilibrium = g_modal[j] / (w[j] * w[j])
+        d = eta[j] - equilibrium
+        wd = w[j] * math.sqrt(1.0 - z[j] * z[j])
+        amplitude = math.sqrt(d * d + ((vel[j] + z[j] * w[j] * d) / wd) ** 2)
+        g_rig += b * equilibrium
+        B += abs(b) * amplitude
+        Vb += abs(b) * w[j] * amplitude
+        D2 += abs(b) * w[j] * w[j] * amplitude
+    return g_rig, nu, acc, B, Vb, abs(acc) + D2
 
 
-def separated_for_good(F, eta, vel, zeros):
+def separated_for_good(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, zeros):
     """True when no contact can close again while the rigid motion separates the bodies
     (a contact closes at γ = zeros[k]: 0, or a permanent indentation)."""
-    for k in range(F.beta.shape[0]):
-        g_rig, nu, _, B, _, _ = bounds(F, eta, vel, k)
+    for k in range(beta.shape[0]):
+        g_rig, nu, _, B, _, _ = bounds(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, k)
         if not (g_rig - zeros[k] + B < 0.0 and nu <= 0.0):
             return False
     return True
 
 
-def safe_interval(F, eta, vel, gamma, rate):
-    """A time τ > 0 over which no inactive contact can reach γ = 0 (s), from bounds."""
+def safe_interval(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, gamma, rate):
+    """A time τ > 0 (s) over which no inactive contact can reach γ = 0, from bounds;
+    gamma, rate: the contacts' gaps γ − γ₀ and their rates now."""
     best = math.inf
-    for k in range(F.beta.shape[0]):
-        _, nu, acc, _, Vb, D2 = bounds(F, eta, vel, k)
+    for k in range(beta.shape[0]):
+        _, nu, acc, _, Vb, D2 = bounds(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, k)
         g, gd = gamma[k], rate[k]
         if g < 0.0:
             c1 = abs(nu) + Vb            # |γ̇| ≤ c1 + |a| τ
@@ -90,46 +99,69 @@ def safe_interval(F, eta, vel, gamma, rate):
     return best
 
 
-def contact_gaps(F, eta, vel, zeros):
-    """(γ − γ₀, γ̇) of every contact at a modal state of a linear scene."""
-    return F.gamma_offset + F.beta @ eta - zeros, F.beta @ vel
+def contact_gaps_into(beta, gamma_offset, eta, vel, zeros, gap, rate):
+    """γ − γ₀ and γ̇ of every contact at a modal state of a linear scene, into gap, rate."""
+    for k in range(beta.shape[0]):
+        g, r = gamma_offset[k] - zeros[k], 0.0
+        for j in range(beta.shape[1]):
+            g += beta[k, j] * eta[j]
+            r += beta[k, j] * vel[j]
+        gap[k], rate[k] = g, r
 
 
-def first_contact(F, eta, vel, t, t_end, tau_min, zeros):
+def first_contact(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, duration, eta, vel, t,
+                  t_end, tau_min, zeros):
     """March from (t, η, η̇) until a contact closes, the bodies are separated for good or
     t_end. Returns (kind, t, η, η̇, k): kind 1 contact k starts at t, 2 separated for good,
     3 time limit, 4 no progress (the bounds could not exclude a re-contact). A safe
-    interval is taken at most as long as the time flown so far plus a contact time, so the
-    certificate is checked along the way and not only at t_end."""
-    gamma, rate = contact_gaps(F, eta, vel, zeros)
+    interval is taken at most as long as the time flown so far plus a contact time
+    (`duration`, s), so the certificate is checked along the way and not only at t_end."""
+    N, K = w.shape[0], beta.shape[0]
+    eta, vel = eta.copy(), vel.copy()
+    e2, v2 = np.empty(N), np.empty(N)
+    gap, rate, g2, r2 = np.empty(K), np.empty(K), np.empty(K), np.empty(K)
+    D1, V1, work = np.empty((1, 1, 1)), np.empty((1, 1, 1)), new_work()
+    contact_gaps_into(beta, gamma_offset, eta, vel, zeros, gap, rate)
     start = t
     for _ in range(MAX_MARCH):
-        if separated_for_good(F, eta, vel, zeros):
+        if separated_for_good(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, zeros):
             return 2, t, eta, vel, -1
         if t >= t_end:
             return 3, t, eta, vel, -1
-        tau = safe_interval(F, eta, vel, gamma, rate)
-        tau = min(max(tau, tau_min), t - start + F.duration, t_end - t)
-        e2, v2 = state_after(F, eta, vel, tau)
-        g2, r2 = contact_gaps(F, e2, v2, zeros)
-        k = int(np.argmax(g2))
+        tau = safe_interval(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, eta, vel, gap, rate)
+        tau = min(max(tau, tau_min), t - start + duration, t_end - t)
+        state_after_into(w, z, g_modal, gravity_on, eta, vel, tau, e2, v2, D1, V1, work)
+        contact_gaps_into(beta, gamma_offset, e2, v2, zeros, g2, r2)
+        k = 0
+        for i in range(K):
+            if g2[i] > g2[k]:
+                k = i
         if g2[k] > 0.0:
-            tc = locate(F, eta, vel, 0.0, tau, k, zeros[k])
-            e3, v3 = state_after(F, eta, vel, tc)
-            return 1, t + tc, e3, v3, k
-        t, eta, vel, gamma, rate = t + tau, e2, v2, g2, r2
+            tc = locate(w, z, beta, gamma_offset, g_modal, gravity_on, eta, vel, 0.0, tau, k, zeros[k],
+                        e2, v2, D1, V1, work)
+            state_after_into(w, z, g_modal, gravity_on, eta, vel, tc, e2, v2, D1, V1, work)
+            return 1, t + tc, e2, v2, k
+        t = t + tau
+        for j in range(N):
+            eta[j], vel[j] = e2[j], v2[j]
+        for i in range(K):
+            gap[i], rate[i] = g2[i], r2[i]
     return 4, t, eta, vel, -1
 
 
-def locate(F, eta, vel, lo, hi, k, zero):
+def locate(w, z, beta, gamma_offset, g_modal, gravity_on, eta, vel, lo, hi, k, zero, e, v, D1, V1,
+           work):
     """τ in (lo, hi] where γ_k crosses `zero` upward, to round-off (bisection on the closed
-    form)."""
+    form); e, v, D1, V1, work are scratch."""
     for _ in range(200):
         mid = 0.5 * (lo + hi)
         if mid <= lo or mid >= hi:
             break
-        e, v = state_after(F, eta, vel, mid)
-        if F.gamma_offset[k] + F.beta[k] @ e > zero:
+        state_after_into(w, z, g_modal, gravity_on, eta, vel, mid, e, v, D1, V1, work)
+        g = gamma_offset[k]
+        for j in range(beta.shape[1]):
+            g += beta[k, j] * e[j]
+        if g > zero:
             hi = mid
         else:
             lo = mid

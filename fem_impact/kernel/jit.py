@@ -1,18 +1,20 @@
-"""Compiled or interpreted: the same kernel source, run by numba or by numpy.
+"""Compiled or interpreted: the same kernel source, run by numba or by Python.
 
-The kernel's functions are plain numpy code. `compiled_entry()` registers each of them with
-numba (`register_jitable`: callable from compiled code, unchanged from Python) and compiles
-the time loop, caching machine code on disk so that later processes load it instead of
-compiling (cold: once per installed version; warm: milliseconds). Importing numba costs
-~0.3 s, more than a typical 30-mode run interpreted, so `use_compiled` decides per run
-(docs/kernel.md §6):
+The kernel's functions are plain Python on arrays and numbers. numba compiles two entries
+from them (`register_jitable`: callable from compiled code, unchanged from Python), each
+cached on disk so that later processes load it instead of compiling (docs/kernel.md §6):
 
-* `solver.jit = true | false` forces either;
-* `"auto"` (default) compiles when numba is installed and the process asked for it with
-  `enable()` (sweeps, reports and benchmarks, which run many simulations), or when the run is
-  large (many modes) and the compiled kernel is already in the disk cache: a single run
-  never starts a surprise compile of a few minutes (`python -m fem_impact.kernel.jit`
-  compiles it ahead).
+* "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
+  numba-shaped scalar loops, so it compiles in seconds and loads in a fraction of one;
+* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies, written
+  over small numpy arrays: its compile takes minutes of CPU.
+
+`use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
+numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
+compiling it on first use with one line on stderr, and a nonlinear one compiled only when
+the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
+simulations) or the run is large and that entry's cache is already warm: a single run never
+starts a compile of minutes by surprise (`python -m fem_impact.kernel.jit` compiles both).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
 kernel's sources, so editing any of them never loads stale machine code. Its index sits
@@ -27,16 +29,22 @@ import hashlib
 import importlib
 import inspect
 import os
+import sys
+import time
 from pathlib import Path
 
 MODULES = ("fem_impact.equations", "fem_impact.contact", "fem_impact.motion",
            "fem_impact.laws.viscous", "fem_impact.laws.thornton", "fem_impact.laws.dispatch",
            "fem_impact.kernel.oscillators", "fem_impact.kernel.form", "fem_impact.kernel.basis",
-           "fem_impact.kernel.collocation", "fem_impact.kernel.flight", "fem_impact.kernel.record",
-           "fem_impact.kernel.events", "fem_impact.kernel.driver")
-LARGE_RUN_MODES = 150          # "auto" compiles from this many modes on
-ENTRY_NAME = "run_kernel"      # the compiled entry, fem_impact.kernel.driver.run_kernel
-_ENTRY = {}
+           "fem_impact.kernel.control", "fem_impact.kernel.collocation", "fem_impact.kernel.flight",
+           "fem_impact.kernel.record", "fem_impact.kernel.events", "fem_impact.kernel.linear",
+           "fem_impact.kernel.driver")
+LARGE_RUN_MODES = 150          # "auto" runs a nonlinear scene compiled from this many modes on
+ENTRIES = {"linear": ("fem_impact.kernel.linear", "run_linear"),
+           "nonlinear": ("fem_impact.kernel.driver", "run_kernel")}
+# what a cold compile costs (s of CPU on a quiet 2-core machine, benchmarks/kernel_speed.py)
+COMPILE_SECONDS = {"linear": 15, "nonlinear": 170}
+_COMPILED = {}
 _ENABLED = []
 
 
@@ -49,20 +57,23 @@ def numba_available() -> bool:
 
 
 def enable() -> bool:
-    """Import numba now (a process about to run many simulations); False if not installed."""
+    """Run nonlinear scenes compiled too from now on in this process (one about to run many
+    simulations); False if numba is not installed."""
     if not numba_available():
         return False
     _ENABLED.append(True)
     return True
 
 
-def use_compiled(setting, modes: int) -> bool:
-    """Whether a run compiles: `setting` is True, False or "auto"."""
-    if setting is True or setting is False:
-        return setting and numba_available()
+def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
+    """Whether a run is compiled: `setting` is True, False or "auto"."""
+    if setting is False or not numba_available():
+        return False
+    if setting is True or linear:
+        return True
     if _ENABLED:
         return True
-    return modes >= LARGE_RUN_MODES and numba_available() and cache_is_warm()
+    return modes >= LARGE_RUN_MODES and cache_is_warm("nonlinear")
 
 
 def source_stamp() -> str:
@@ -79,12 +90,39 @@ def cache_dir() -> Path:
     return Path(base) / "fem-impact" / "numba" / source_stamp()
 
 
-def compiled_entry():
-    """The compiled `driver.run_kernel` (compiled or loaded from the disk cache once per
-    process)."""
-    if "run" in _ENTRY:
-        return _ENTRY["run"]
+def compiled_entry(kind: str = "linear"):
+    """The compiled entry `kind` ("linear" or "nonlinear"), compiled or loaded from the disk
+    cache on its first call in the process; a cold cache is announced on stderr."""
+    if kind in _COMPILED:
+        return _COMPILED[kind]
     import numba
+    _register_jitable()
+    _install_locator()
+    module, name = ENTRIES[kind]
+    func = numba.njit(cache=True)(getattr(importlib.import_module(module), name))
+    _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
+    return _COMPILED[kind]
+
+
+class _Announced:
+    """A compiled entry whose first call compiles: says so on stderr (what, why, how long)."""
+
+    def __init__(self, func, kind):
+        self.func, self.kind, self.done = func, kind, False
+
+    def __call__(self, *args):
+        if self.done:
+            return self.func(*args)
+        print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
+              f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
+              f"{cache_dir()})", file=sys.stderr, flush=True)
+        out = self.func(*args)
+        self.done = True
+        _COMPILED[self.kind] = self.func
+        return out
+
+
+def _register_jitable():
     from numba.extending import register_jitable
     for name in MODULES:
         module = importlib.import_module(name)
@@ -92,14 +130,10 @@ def compiled_entry():
             if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
                 register_jitable(obj)
                 obj._jit_registered = True
-    from fem_impact.kernel import driver
-    _install_locator()
-    _ENTRY["run"] = numba.njit(cache=True)(driver.run_kernel)
-    return _ENTRY["run"]
 
 
 def _install_locator():
-    """Put numba's cache of the kernel entry in `cache_dir()`, keyed by `source_stamp()`."""
+    """Put numba's cache of the kernel's entries in `cache_dir()`, keyed by `source_stamp()`."""
     from numba.core import caching
     from numba.core.caching import _CacheLocator
     impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl   # older numba: _CacheImpl
@@ -119,7 +153,7 @@ def _install_locator():
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            if py_func.__module__ == "fem_impact.kernel.driver" and py_func.__name__ == ENTRY_NAME:
+            if (py_func.__module__, py_func.__name__) in ENTRIES.values():
                 return cls(py_file)
             return None
 
@@ -128,8 +162,8 @@ def _install_locator():
 
 
 def call(entry, *args):
-    """Call the compiled kernel; its first call compiles (or loads from the disk cache),
-    when numba's performance hints (non-contiguous slices) must not become errors."""
+    """Call a compiled entry; its first call compiles (or loads from the disk cache), when
+    numba's performance hints (non-contiguous slices) must not become errors."""
     import warnings
     from numba.core.errors import NumbaPerformanceWarning
     with warnings.catch_warnings():
@@ -137,28 +171,39 @@ def call(entry, *args):
         return entry(*args)
 
 
-def cache_is_warm() -> bool:
-    """True when this version's compiled kernel is in the disk cache."""
+def index_name(kind: str) -> str:
+    """The glob of numba's index file of an entry in `cache_dir()`."""
+    module, name = ENTRIES[kind]
+    return f"{module.rsplit('.', 1)[1]}.{name}-kernel.*.nbi"
+
+
+def cache_is_warm(kind: str = "linear") -> bool:
+    """True when this version's compiled entry `kind` is in the disk cache."""
     folder = cache_dir()
-    return folder.is_dir() and any(folder.glob(f"driver.{ENTRY_NAME}-kernel.*.nbi"))
+    return folder.is_dir() and any(folder.glob(index_name(kind)))
 
 
-def warm_up():
-    """Compile the kernel (or load it from the disk cache) with a small run: for both a
-    linear and a nonlinear scene, whose argument types are the same."""
+def warm_up(nonlinear: bool = False):
+    """Compile the linear core (and with `nonlinear`, the nonlinear time loop) or load them
+    from the disk cache, with a small run each."""
     import fem_impact
-    for name in ("axial-free",):
-        fem_impact.simulate(fem_impact.load_scene(name, ["bodies.rod.modes.count=2", "solver.jit=true"]))
+    fem_impact.simulate(fem_impact.load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
+    if nonlinear:
+        fem_impact.simulate(fem_impact.load_scene("transverse-free", ["bodies.beam.modes.count=2",
+                                                                      "solver.jit=true"]))
 
 
-def main():
-    """`python -m fem_impact.kernel.jit`: compile the kernel now and say how long it took."""
-    import time
-    cold = not cache_is_warm()
-    start = time.process_time()
-    warm_up()
-    print(f"modal kernel {'compiled' if cold else 'loaded from the cache'} in "
-          f"{time.process_time() - start:.1f} s CPU ({cache_dir()})")
+def main(argv=None):
+    """`python -m fem_impact.kernel.jit [--nonlinear]`: compile the kernel now and say how
+    long it took."""
+    argv = sys.argv[1:] if argv is None else argv
+    kinds = ["linear", "nonlinear"] if "--nonlinear" in argv else ["linear"]
+    for kind in kinds:
+        cold = not cache_is_warm(kind)
+        start = time.process_time()
+        warm_up(nonlinear=kind == "nonlinear") if kind == "nonlinear" else warm_up()
+        print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
+              f"{time.process_time() - start:.1f} s CPU ({cache_dir()})")
 
 
 if __name__ == "__main__":

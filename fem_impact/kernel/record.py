@@ -23,8 +23,12 @@ def new_record(N, K, M, cap=64):
 
 
 def grow(a, n):
+    """a (C-ordered) with n rows, the new ones zero: copied by a loop, which numba compiles
+    in a fraction of the time of a checked slice assignment."""
     out = np.zeros((n,) + a.shape[1:], dtype=a.dtype)
-    out[:a.shape[0]] = a
+    flat_out, flat_a = out.reshape(-1), a.reshape(-1)
+    for i in range(flat_a.shape[0]):
+        flat_out[i] = flat_a[i]
     return out
 
 

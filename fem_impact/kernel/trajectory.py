@@ -53,7 +53,7 @@ class KernelTrajectory:
         if tau <= 0.0:
             return R.eta[j], R.vel[j]
         if not R.active[j].any() and F.linear:
-            return flight.state_after(F, R.eta[j], R.vel[j], tau)
+            return flight.state_after(F.w, F.z, F.g_modal, F.gravity_on, R.eta[j], R.vel[j], tau)
         return col.dense(F, R.h[j], R.eta[j], R.vel[j], col.forcing(F, R.rest[j], R.u[j]),
                          tau / R.h[j])
 

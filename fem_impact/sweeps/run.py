@@ -207,20 +207,36 @@ def _store_batches(base, plan, todo, backend, folder, done, report, compiled=Fal
         report.close()
 
 
-COMPILE_FROM_POINTS = 500      # below this many points compiling the kernel does not pay
+COMPILE_FROM_POINTS = 500      # below this many points compiling the nonlinear loop does not pay
 
 
-def _compile_for(points, progress) -> bool:
-    """Whether the workers run the kernel compiled; if so, compile it (or load it from the
-    disk cache) here first, so that the workers only load it."""
+def _compile_for(base, points, progress) -> bool:
+    """Whether the workers run a nonlinear scene compiled too. What they will run compiled
+    is compiled (or loaded from the disk cache) here first, so the workers only load it: a
+    linear scene's core always ("auto" runs it compiled; seconds, once), a nonlinear
+    scene's time loop from COMPILE_FROM_POINTS points on (minutes, once)."""
     from fem_impact.kernel import jit
-    if points < COMPILE_FROM_POINTS or not jit.numba_available():
+    if points == 0 or not jit.numba_available():
         return False
-    if not jit.cache_is_warm() and progress != "quiet":
-        print("fem-impact sweep: compiling the modal kernel once (about 2 min of CPU; "
-              "cached for later runs)", file=sys.stderr, flush=True)
-    jit.warm_up()
+    if _is_linear(base):
+        jit.warm_up()
+        return False
+    if points < COMPILE_FROM_POINTS:
+        return False
+    if not jit.cache_is_warm("nonlinear") and progress != "quiet":
+        print(f"fem-impact sweep: compiling the modal kernel's nonlinear loop once (about "
+              f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
+              file=sys.stderr, flush=True)
+    jit.warm_up(nonlinear=True)
     return True
+
+
+def _is_linear(base) -> bool:
+    """Whether the sweep's base scene is linear (docs/kernel.md §1)."""
+    from fem_impact.kernel.form import is_linear
+    from fem_impact.scene_io import scene_from_table
+    from fem_impact.system import build_system
+    return is_linear(build_system(scene_from_table(base.table, base.source, base.name)))
 
 
 def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
@@ -236,7 +252,7 @@ def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
     done = _reusable(stored, keys, len(paths), retry_errors)
     reused = len(done)
     todo = [(i, plan.points[i]) for i in range(n) if i not in done]
-    compiled = _compile_for(len(todo), progress)
+    compiled = _compile_for(base, len(todo), progress)
     backend = open_backend(jobs, scheduler, len(todo)) if todo else None
     finished = False
     try:

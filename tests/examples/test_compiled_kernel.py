@@ -1,33 +1,53 @@
 """The modal kernel compiled by numba computes what it computes interpreted (same source).
 
-Compiling takes ~2–3 min of CPU the first time (then it loads from the disk cache), so this
-is one test. Compiled and interpreted arithmetic differ in the order of operations (fused
+The compile runs in a subprocess with a hard timeout, so a compile that stalls (numba
+swallows pytest's own timeout inside its compiler) fails the test instead of hanging the
+suite. The linear core compiles in ~20 s of CPU the first time, then loads from the disk
+cache. Compiled and interpreted arithmetic differ in the order of operations (fused
 multiply-adds, reductions): results agree to round-off, not bit for bit — e within 1e-12,
 step counts within a few steps (a step-size decision at a round-off tie may differ).
 """
 
+import json
+import os
+import subprocess
+import sys
+
 import pytest
 
-import fem_impact
 from fem_impact.kernel import jit
 
 pytestmark = pytest.mark.example
 
+CASES = [("axial-free", []), ("axial-rigid", ["bodies.rod.modes.damping_ratio=0.02"]),
+         ("axial-free", ["gravity=[-9.81, 0]"]),
+         ("axial-free", ['contacts.impact={bodies=["striker", "rod"], normal=[1.0, 0.0], '
+                         'position=0.0, radius=0.015, law="thornton", yield_pressure=1.41e9}',
+                         "bodies.striker.youngs_modulus=210e9"]),
+         ("axial-free", ['contacts.impact.law="hunt-crossley"', "contacts.impact.restitution=0.6"])]
+CHILD = """
+import json, sys
+import fem_impact
+out = []
+for scene, overrides in json.loads(sys.argv[1]):
+    plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
+    fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
+    out.append([scene, plain.e, fast.e, plain.solver["steps"], fast.solver["steps"],
+                plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error])
+print(json.dumps(out))
+"""
+COMPILE_TIMEOUT = 600        # s of wall time: 20x the linear core's compile on a quiet machine
 
 
-@pytest.mark.timeout(1200)
-@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed (the 'fast' extra)")
-def test_compiled_kernel_matches_the_interpreted_one():
-    cases = [("axial-free", []), ("axial-rigid", ["bodies.rod.modes.damping_ratio=0.02"]),
-             ("transverse-free", []), ("free-beam", ["gravity=[0, -9.81]"]),
-             ("axial-free", ['contacts.impact={bodies=["striker", "rod"], normal=[1.0, 0.0], '
-                             'position=0.0, radius=0.015, law="thornton", yield_pressure=1.41e9}',
-                             "bodies.striker.youngs_modulus=210e9"])]
-    for scene, overrides in cases:
-        plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
-        fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
-        assert fast.trajectory.compiled and not plain.trajectory.compiled
-        assert fast.e == pytest.approx(plain.e, abs=1e-12), scene
-        assert abs(fast.solver["steps"] - plain.solver["steps"]) <= 3, scene
-        assert fast.energy_error < 1e-6
-    assert jit.cache_is_warm()
+@pytest.mark.timeout(COMPILE_TIMEOUT + 60)
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_compiled_core_matches_the_interpreted_one():
+    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(CASES)], capture_output=True,
+                          text=True, timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy in json.loads(done.stdout):
+        assert fast_c and not plain_c
+        assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
+        assert abs(fast_steps - plain_steps) <= 3, scene
+        assert energy < 1e-6
+    assert jit.cache_is_warm("linear")

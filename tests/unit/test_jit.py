@@ -2,18 +2,24 @@
 
 import pytest
 
-from fem_impact.kernel import driver, jit
+from fem_impact.kernel import driver, jit, linear
 
 
-def test_auto_never_compiles_a_small_run_unless_enabled(monkeypatch):
+def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypatch):
     monkeypatch.setattr(jit, "_ENABLED", [])
     monkeypatch.setattr(jit, "numba_available", lambda: True)
-    monkeypatch.setattr(jit, "cache_is_warm", lambda: True)
-    assert not jit.use_compiled("auto", 30)
-    assert jit.use_compiled("auto", jit.LARGE_RUN_MODES)
-    monkeypatch.setattr(jit, "cache_is_warm", lambda: False)
-    assert not jit.use_compiled("auto", 10 * jit.LARGE_RUN_MODES)   # a cold cache: no surprise compile
-    assert jit.use_compiled(True, 30) and not jit.use_compiled(False, 10_000)
+    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": True)
+    assert jit.use_compiled("auto", True, 30)                      # the compiled core: always
+    assert not jit.use_compiled("auto", False, 30)
+    assert jit.use_compiled("auto", False, jit.LARGE_RUN_MODES)
+    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": False)
+    assert not jit.use_compiled("auto", False, 10 * jit.LARGE_RUN_MODES)   # no surprise compile of minutes
+    assert jit.use_compiled("auto", True, 30)
+    monkeypatch.setattr(jit, "_ENABLED", [True])
+    assert jit.use_compiled("auto", False, 30)
+    assert jit.use_compiled(True, False, 30) and not jit.use_compiled(False, True, 10_000)
+    monkeypatch.setattr(jit, "numba_available", lambda: False)
+    assert not jit.use_compiled(True, True, 30) and not jit.use_compiled("auto", True, 30)
 
 
 def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch):
@@ -21,17 +27,19 @@ def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch
     folder = jit.cache_dir()
     assert folder.parent == tmp_path / "fem-impact" / "numba"
     assert folder.name == jit.source_stamp() and len(folder.name) == 16
-    assert not jit.cache_is_warm()
+    assert not jit.cache_is_warm("linear") and not jit.cache_is_warm("nonlinear")
     folder.mkdir(parents=True)
     (folder / "elsewhere_0123abcd").mkdir()                 # numba's per-path subfolder layout
-    (folder / "elsewhere_0123abcd" / "driver.run_kernel-148.py311.nbi").write_bytes(b"")
-    assert not jit.cache_is_warm()                          # an index a run would not load
+    (folder / "elsewhere_0123abcd" / "linear.run_linear-148.py311.nbi").write_bytes(b"")
+    assert not jit.cache_is_warm("linear")                  # an index a run would not load
+    (folder / "linear.run_linear-kernel.py311.nbi").write_bytes(b"")
+    assert jit.cache_is_warm("linear") and not jit.cache_is_warm("nonlinear")
     (folder / "driver.run_kernel-kernel.py311.nbi").write_bytes(b"")
-    assert jit.cache_is_warm()
+    assert jit.cache_is_warm("nonlinear")
 
 
-@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed (the 'fast' extra)")
-def test_the_kernel_locator_files_the_entry_in_the_cache_folder(tmp_path, monkeypatch):
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_the_kernel_locator_files_the_entries_in_the_cache_folder(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     from numba.core import caching
     _CacheImpl = getattr(caching, "CacheImpl", None) or caching._CacheImpl
@@ -40,7 +48,18 @@ def test_the_kernel_locator_files_the_entry_in_the_cache_folder(tmp_path, monkey
     names = [c.__name__ for c in _CacheImpl._locator_classes]
     assert names.count("KernelLocator") == 1 and names[0] == "KernelLocator"
     locator = _CacheImpl._locator_classes[0]
-    found = locator.from_function(driver.run_kernel, driver.__file__)
-    assert found.get_cache_path() == str(jit.cache_dir())
-    assert found.get_source_stamp() == jit.source_stamp()
+    for module, entry in ((driver, driver.run_kernel), (linear, linear.run_linear)):
+        found = locator.from_function(entry, module.__file__)
+        assert found.get_cache_path() == str(jit.cache_dir())
+        assert found.get_source_stamp() == jit.source_stamp()
     assert locator.from_function(driver.start_rest, driver.__file__) is None
+
+
+def test_the_compiled_sources_are_the_kernels_modules():
+    """Every module the compiled entries call is hashed into the cache key (an edit to any
+    of them must never load stale machine code)."""
+    import fem_impact.kernel.linear as lin
+    imported = {v.__module__ for v in vars(lin).values() if callable(v) and hasattr(v, "__module__")}
+    imported |= {m.__name__ for m in vars(lin).values() if type(m).__name__ == "module"}
+    kernel_modules = {m for m in imported if m.startswith("fem_impact.")}
+    assert kernel_modules <= set(jit.MODULES), kernel_modules - set(jit.MODULES)

@@ -185,22 +185,25 @@ def post_separation_spread(result) -> float:
     return float(max(values) - min(values))
 
 
-COMPILE_FROM_RUNS = 100        # a cold kernel cache is compiled (~2.5 min CPU) only for this many runs
+COMPILE_FROM_RUNS = 100        # a cold nonlinear loop is compiled (~3 min CPU) only for this many runs
 
 
 def _compiled_kernel(runs: int, progress) -> bool:
-    """Whether the runs use the compiled kernel: numba installed, and its cache warm or
-    enough runs to pay for compiling it (here, once, before the workers start)."""
+    """Whether the runs use the compiled kernel for nonlinear scenes too (linear ones run
+    compiled wherever numba is installed): numba installed, and the nonlinear loop's cache
+    warm or enough runs to pay for compiling it (here, once, before the workers start)."""
     from fem_impact.kernel import jit
     if not jit.numba_available():
         return False
-    if not jit.cache_is_warm():
+    jit.warm_up()
+    if not jit.cache_is_warm("nonlinear"):
         if runs < COMPILE_FROM_RUNS:
             return False
         if progress:
-            print("compiling the modal kernel once (about 2.5 min of CPU; cached for later runs)",
+            print(f"compiling the modal kernel's nonlinear loop once (about "
+                  f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
                   file=sys.stderr, flush=True)
-    jit.warm_up()
+    jit.warm_up(nonlinear=True)
     jit.enable()
     return True
 

@@ -78,12 +78,33 @@ def slot_for(C, F, h, level, cached):
 
 
 def fill(C, F, s, h):
-    """Compute the basis of step length h into slot s of the cache C."""
-    fill_slot(F.w, F.z, F.rigid, F.beta, F.g_modal, h, C.RL[s], C.RLV[s], C.A[s], C.B[s], C.RE[s],
-              C.REV[s], C.RQ[s], C.RQV[s], C.H[s], C.HV[s], C.H0[s], C.HV0[s], C.G[s], C.GV[s],
-              C.HE[s], C.HEV[s], C.HER[s], C.g_end[s], C.gv_end[s],
-              np.empty((5, POINTS.shape[0], F.n)), np.empty((5, POINTS.shape[0], F.n)), new_work())
+    """Compute the basis of step length h into slot s of the cache C. From Python (the
+    nonlinear loop run interpreted) `fill_slot` runs compiled where numba is installed
+    (`fem_impact.kernel.jit.compiled_function`); compiled code runs `fill_in_slot` for this
+    function (jit registers it so)."""
+    global _FILL_SLOT
+    if _FILL_SLOT is None:
+        from fem_impact.kernel import jit
+        _FILL_SLOT = jit.compiled_function(fill_slot)
+    _FILL_SLOT(*slot_arguments(C, F, s, h))
     C.h[s] = h
+
+
+_FILL_SLOT = None
+
+
+def fill_in_slot(C, F, s, h):
+    """`fill` as compiled code runs it: `fill_slot` inlined."""
+    fill_slot(*slot_arguments(C, F, s, h))
+    C.h[s] = h
+
+
+def slot_arguments(C, F, s, h):
+    """The arguments of `fill_slot` for slot s of the cache C and the form F."""
+    return (F.w, F.z, F.rigid, F.beta, F.g_modal, h, C.RL[s], C.RLV[s], C.A[s], C.B[s], C.RE[s],
+            C.REV[s], C.RQ[s], C.RQV[s], C.H[s], C.HV[s], C.H0[s], C.HV0[s], C.G[s], C.GV[s],
+            C.HE[s], C.HEV[s], C.HER[s], C.g_end[s], C.gv_end[s],
+            np.empty((5, POINTS.shape[0], F.n)), np.empty((5, POINTS.shape[0], F.n)), new_work())
 
 
 def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,

@@ -42,6 +42,8 @@ MODULES = ("fem_impact.equations", "fem_impact.contact", "fem_impact.motion",
 LARGE_RUN_MODES = 150          # "auto" runs a nonlinear scene compiled from this many modes on
 ENTRIES = {"linear": ("fem_impact.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.kernel.driver", "run_kernel")}
+# compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
+PIECES = (("fem_impact.kernel.basis", "fill_slot"),)
 # what a cold compile costs (s of CPU on a quiet 2-core machine, benchmarks/kernel_speed.py)
 COMPILE_SECONDS = {"linear": 15, "nonlinear": 170}
 _COMPILED = {}
@@ -66,8 +68,9 @@ def enable() -> bool:
 
 
 def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
-    """Whether a run is compiled: `setting` is True, False or "auto"."""
-    if setting is False or not numba_available():
+    """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
+    the environment runs everything interpreted."""
+    if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
         return False
     if setting is True or linear:
         return True
@@ -123,13 +126,33 @@ class _Announced:
 
 
 def _register_jitable():
-    from numba.extending import register_jitable
+    """Make every kernel function callable from compiled code; `basis.fill`, which from
+    Python calls a compiled `fill_slot`, runs as `basis.fill_in_slot` there."""
+    from numba.extending import overload, register_jitable
+    from fem_impact.kernel import basis
     for name in MODULES:
         module = importlib.import_module(name)
         for obj in vars(module).values():
             if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
-                register_jitable(obj)
+                if obj is basis.fill:
+                    overload(obj)(lambda C, F, s, h: basis.fill_in_slot)
+                else:
+                    register_jitable(obj)
                 obj._jit_registered = True
+
+
+def compiled_function(func):
+    """`func` (a kernel function called from Python) compiled by numba and cached like the
+    entries, or `func` itself where numba is not installed or FEM_IMPACT_JIT=0."""
+    if not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
+        return func
+    key = (func.__module__, func.__name__)
+    if key not in _COMPILED:
+        import numba
+        _register_jitable()
+        _install_locator()
+        _COMPILED[key] = numba.njit(cache=True)(func)
+    return _COMPILED[key]
 
 
 def _install_locator():
@@ -153,7 +176,8 @@ def _install_locator():
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            if (py_func.__module__, py_func.__name__) in ENTRIES.values():
+            key = (py_func.__module__, py_func.__name__)
+            if key in ENTRIES.values() or key in PIECES:
                 return cls(py_file)
             return None
 

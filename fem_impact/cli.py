@@ -26,7 +26,7 @@ def _print_json(data):
 
 def _check_outputs(args):
     """Refuse unusable output options before the simulation, not after it."""
-    from fem_impact.atomic import check_output_file
+    from fem_impact.atomic import check_output_dir, check_output_file
     if args.csv:
         check_output_file(args.csv, "--csv")
     if args.plot:
@@ -34,6 +34,8 @@ def _check_outputs(args):
         check_plot_path(check_output_file(args.plot, "--plot"))
     if args.vtk and _plugin("fem_impact.exporters", "vtk") is None:
         raise SceneError("--vtk", "VTK export needs the compare package (pip install fem-impact[report])")
+    if args.vtk:
+        check_output_dir(args.vtk, "--vtk")
 
 
 def _mode_summary(scene) -> str:

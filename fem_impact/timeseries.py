@@ -49,7 +49,7 @@ def history_table(hist) -> tuple[list[str], np.ndarray]:
 def write_csv(hist, path) -> None:
     """The table of `history_table` as CSV (header line, then one row per sample), atomically."""
     names, data = history_table(hist)
-    with atomic_path(path) as tmp:
+    with atomic_path(path, "--csv") as tmp:
         np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
 
 
@@ -104,5 +104,5 @@ def plot_history(hist, path, title: str = "") -> None:
     axes[-1].set_xlabel("time (ms)")
     if title:
         axes[0].set_title(title)
-    with atomic_path(path) as tmp:
+    with atomic_path(path, "--plot") as tmp:
         fig.savefig(tmp, format=fmt, dpi=120)

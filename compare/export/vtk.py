@@ -42,9 +42,9 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from fem_impact.atomic import atomic_path
+from fem_impact.atomic import atomic_path, check_output_dir, check_output_file
 from fem_impact.bodies import FlexibleModel, rotation
-from fem_impact.compare.export.stop_signals import stop_signals_raise
+from fem_impact.stop_signals import stop_signals_raise
 from fem_impact.contact import hertz_force
 from fem_impact.errors import SceneError
 from fem_impact.time_history import body_field, sample_times
@@ -229,19 +229,6 @@ def _pvd_xml(entries):
             'byte_order="LittleEndian">\n  <Collection>\n' + rows + "  </Collection>\n</VTKFile>\n")
 
 
-def _check_target(directory: Path):
-    if directory.exists() and not directory.is_dir():
-        raise SceneError("--vtk", f"{str(directory)!r} exists and is not a directory; "
-                                  "give a directory (new or existing) for the VTK frames")
-    parent = directory.parent
-    if not parent.is_dir():
-        raise SceneError("--vtk", f"the parent directory {str(parent)!r} of {str(directory)!r} "
-                                  "does not exist; create it first")
-    target = directory if directory.exists() else parent
-    if not os.access(target, os.W_OK | os.X_OK):
-        raise SceneError("--vtk", f"{str(target)!r} is not writable")
-
-
 def _frame_folders(pvd: Path) -> set:
     """Names of the folders directly beside `pvd` that its DataSets point into."""
     if not pvd.is_file():
@@ -286,9 +273,10 @@ def write_impact_vtk(result, directory, frames=100, points=101) -> Path:
     """
     frames = _validate_count("frames", frames, 2)
     points = _validate_count("points", points, 2)
-    directory = Path(directory).absolute()
-    _check_target(directory)
+    directory = check_output_dir(directory, "--vtk")     # a link to a folder: that folder
     stem = re.sub(r"[^A-Za-z0-9_.-]+", "_", result.system.scene.name).strip("._") or "impact"
+    if os.path.lexists(directory / f"{stem}.pvd"):
+        check_output_file(directory / f"{stem}.pvd", "--vtk")
     times = sample_times(result, frames)
     try:
         tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".tmp",

@@ -27,7 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from fem_impact.compare.export.stop_signals import stop_signals_raise
+from fem_impact.atomic import follow_link
+from fem_impact.stop_signals import stop_signals_raise
 from fem_impact.compare.convergence.runs import RunCache
 from fem_impact.compare.progress import Progress
 from fem_impact.compare.report.context import versions
@@ -40,9 +41,10 @@ REPORT_MARKERS = ("report.html", "report.md", "report.json", "runs.json")
 
 
 def check_out_dir(out) -> Path:
-    """OUT as a Path; ValueError unless it is absent, an empty directory or a previous
-    report (never overwrite anything else), with a writable parent."""
-    out = Path(out).expanduser()
+    """OUT as a Path (a symbolic link followed: the folder it points at is replaced);
+    ValueError unless it is absent, an empty directory or a previous report (never
+    overwrite anything else), with a writable parent."""
+    out = follow_link(Path(out).expanduser())
     if out.exists():
         if not out.is_dir():
             raise ValueError(f"{out} exists and is not a directory")

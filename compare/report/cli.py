@@ -70,6 +70,12 @@ def run_report(args) -> int:
         check_out_dir(args.out)
     except ValueError as exc:
         return _error("--out", str(exc))
+    if args.cache:
+        from fem_impact.atomic import check_output_file
+        try:
+            check_output_file(args.cache, "--cache")
+        except SceneError as exc:
+            return _error("--cache", str(exc)[len("--cache: "):])
     scenes = list(args.scenes) or list(PAPER_SCENES)
     for name in scenes:
         try:

@@ -93,8 +93,9 @@ def compiled_entry():
                 register_jitable(obj)
                 obj._jit_registered = True
     from fem_impact.kernel import driver
+    from fem_impact.kernel.cache_heal import heal_on_load
     _install_locator()
-    _ENTRY["run"] = numba.njit(cache=True)(driver.run_kernel)
+    _ENTRY["run"] = heal_on_load(numba.njit(cache=True)(driver.run_kernel))   # a damaged cache: rebuilt
     return _ENTRY["run"]
 
 

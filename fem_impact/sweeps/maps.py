@@ -15,12 +15,13 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
+from fem_impact.atomic import atomic_path, write_text
 from fem_impact.errors import SceneError
 from fem_impact.sweeps import store
 from fem_impact.sweeps.table import typed_columns
 from fem_impact.sweeps.text import cell
 
-MAP_CSV, MAP_PNG = "map.csv", "map.png"
+MAP_CSV, MAP_PNG = store.MAP_CSV, store.MAP_PNG
 UNITS = {"velocity": "m/s", "angular_velocity": "rad/s", "position": "m", "angle": "rad",
          "length": "m", "area": "m²", "mass": "kg", "density": "kg/m³", "youngs_modulus": "Pa",
          "second_moment_of_area": "m⁴", "moment_of_inertia": "kg·m²", "poisson_ratio": "–",
@@ -53,7 +54,7 @@ def _numeric(columns, paths):
 
 def load(folder) -> tuple[dict, dict]:
     """(sweep.toml, typed columns of results.csv) of a sweep folder."""
-    folder = Path(folder)
+    folder = store.check_folder(folder, "DIR")
     meta = store.read_manifest(folder)
     rows = store.read_rows(folder, meta["paths"])
     if not rows:
@@ -141,7 +142,7 @@ def write_maps(folder) -> list[Path]:
     axes = e = None
     if meta.get("kind") == "grid":
         axes, e = regular_grid(paths, columns)
-        store.replace_text(folder / MAP_CSV, map_csv_text(paths, axes, e))
+        write_text(folder / MAP_CSV, map_csv_text(paths, axes, e), "--plot")
         written.append(folder / MAP_CSV)
     try:
         import matplotlib  # noqa: F401
@@ -149,7 +150,6 @@ def write_maps(folder) -> list[Path]:
         raise SceneError("--plot", "the PNG needs matplotlib: pip install "
                          "'fem-impact[report]' (map.csv is written)") from None
     target = folder / MAP_PNG
-    tmp = folder / f".{MAP_PNG}-partial.png"
-    figure(meta, columns, axes, e).savefig(tmp, dpi=130)
-    tmp.replace(target)
+    with atomic_path(target, "--plot") as tmp:
+        figure(meta, columns, axes, e).savefig(tmp, format="png", dpi=130)
     return written + [target]

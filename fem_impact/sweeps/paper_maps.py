@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from fem_impact.atomic import atomic_path
 from fem_impact.sweeps.api import sweep
 from fem_impact.sweeps.run import base_scene
 
@@ -129,7 +130,6 @@ def restitution_maps_figure(maps_by_scene: dict, path) -> Path:
             ax.text(0.5, 0.5, "no scene with a movable contact point", ha="center",
                     transform=ax.transAxes)
     target = Path(path)
-    tmp = target.with_name(f".{target.stem}-partial{target.suffix}")
-    fig.savefig(tmp, dpi=130)
-    tmp.replace(target)
+    with atomic_path(target) as tmp:
+        fig.savefig(tmp, format=target.suffix.lstrip(".") or "png", dpi=130)
     return target

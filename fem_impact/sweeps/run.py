@@ -9,6 +9,7 @@ the first results (and a Ctrl-C) still come within a second or so.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from collections import deque
 from dataclasses import dataclass
@@ -17,6 +18,7 @@ from pathlib import Path
 from fem_impact.errors import SceneError
 from fem_impact.sweeps import store
 from fem_impact.sweeps.backends import open_backend
+from fem_impact.sweeps.lock import locked
 from fem_impact.sweeps.progress import reporter
 from fem_impact.sweeps.table import row_cells, structured, typed_columns
 from fem_impact.sweeps.text import cell, toml_document, toml_text
@@ -149,13 +151,13 @@ def _stored_rows(folder: Path, meta: dict, paths, fresh: bool) -> dict:
     if fresh or not folder.is_dir():
         return {}
     store.check_resumable(folder, meta)
-    return {tuple(r[:len(paths)]): r for r in store.read_rows(folder, paths)}   # later wins
+    return {tuple(r[:len(paths)]): r for r in store.load_rows(folder, paths)}   # later wins
 
 
 def _prepare_folder(folder: Path, meta: dict, fresh: bool):
     folder.mkdir(parents=True, exist_ok=True)
     if fresh:
-        for name in (store.RESULTS, store.PARQUET, "map.csv", "map.png"):
+        for name in (store.RESULTS, store.PARQUET, store.MAP_CSV, store.MAP_PNG):
             (folder / name).unlink(missing_ok=True)
     store.write_manifest(folder, meta)
 
@@ -228,8 +230,16 @@ def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
     """Compute `plan` (grid.Plan) on `scene`; see fem_impact.sweep (sweeps.api)."""
     base = base_scene(scene, overrides)
     check_points(base, plan)
+    folder = None if out is None else store.check_folder(out)
+    with contextlib.nullcontext() if folder is None else locked(folder):
+        return _run(scene, base, plan, overrides, folder, jobs, scheduler, progress,
+                    retry_errors, fresh)
+
+
+def _run(scene, base, plan, overrides, folder, jobs, scheduler, progress, retry_errors,
+         fresh) -> Outcome:
+    """run_sweep once the scene is checked and the folder (if any) is locked."""
     paths, n = plan.paths, len(plan.points)
-    folder = None if out is None else Path(out)
     meta = None if folder is None else manifest(scene, base, plan, overrides)
     stored = {} if folder is None else _stored_rows(folder, meta, paths, fresh)
     keys = [tuple(cell(v) for v in values) for values in plan.points]

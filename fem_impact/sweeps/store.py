@@ -13,12 +13,14 @@ import csv
 import io
 import os
 import sys
-import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
+from fem_impact.atomic import atomic_path, check_output_file, file_kind, follow_link, write_text
 from fem_impact.errors import SceneError
+from fem_impact.sweeps.table import result_value
 from fem_impact.sweeps.text import toml_document
-from fem_impact.sweeps.worker import COLUMNS
+from fem_impact.sweeps.worker import COLUMNS, RESULT_FIELDS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -26,7 +28,10 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 RESULTS, MANIFEST, PARQUET = "results.csv", "sweep.toml", "results.parquet"
+MAP_CSV, MAP_PNG = "map.csv", "map.png"
+FILES = (RESULTS, MANIFEST, PARQUET, MAP_CSV, MAP_PNG)
 VERSIONED = ("numpy", "scipy", "scikit-fem")
+STATUSES = ("ok", "error")
 
 
 def header(paths) -> list:
@@ -48,17 +53,36 @@ def software_versions() -> dict:
 
 
 def replace_text(path: Path, text: str):
-    """Write `text` to `path` atomically (temp file in the same folder, then os.replace)."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}-")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    """Write `text` to `path` atomically, keeping its mode (fem_impact.atomic)."""
+    write_text(path, text, "--out")
+
+
+def _nearest_existing(path: Path) -> Path:
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    return path
+
+
+def check_folder(folder, option: str = "--out") -> Path:
+    """The store folder (a symbolic link followed), refused with a SceneError naming
+    `option` when it is not a folder, cannot be written, or holds one of FILES as something
+    other than a regular file (a FIFO would block the sweep, a device be replaced);
+    checked before anything is computed."""
+    folder = follow_link(folder)
+    if folder.exists() and not folder.is_dir():
+        raise SceneError(option, f"{str(folder)!r} is {file_kind(os.stat(folder).st_mode)}, "
+                         "not a folder; give a new folder or one written by `fem-impact sweep`")
+    existing = _nearest_existing(folder)
+    if not existing.is_dir():
+        raise SceneError(option, f"{str(existing)!r} is {file_kind(os.stat(existing).st_mode)}, "
+                         f"so {str(folder)!r} cannot be made; give another folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise SceneError(option, f"{str(existing)!r} is not writable; give another folder")
+    for name in FILES:
+        path = folder / name
+        if path.exists() or path.is_symlink():
+            check_output_file(path, option)
+    return folder
 
 
 def write_manifest(folder: Path, manifest: dict):
@@ -90,29 +114,82 @@ def check_resumable(folder: Path, manifest: dict):
                              "discard its results")
 
 
-def _complete_lines(path: Path) -> str:
-    """The file's text up to its last newline; a torn last row is cut off the file."""
-    data = path.read_bytes()
-    end = data.rfind(b"\n") + 1
-    if end < len(data):
-        with open(path, "r+b") as fh:
-            fh.truncate(end)
-    return data[:end].decode()
+@dataclass(frozen=True)
+class Stored:
+    """results.csv as read: its usable rows (lists of cells), the lines dropped by reason,
+    and whether the last line was cut short (no final newline: a crash mid-row)."""
+    rows: list
+    dropped: dict
+    torn: bool
+
+
+def _cells(line: bytes):
+    """(cells, None) of one line of results.csv, or (None, why it cannot be read)."""
+    try:
+        text = line.decode("utf-8")
+    except UnicodeDecodeError:
+        return None, "not UTF-8"
+    try:
+        return next(csv.reader([text]), []), None
+    except csv.Error:
+        return None, "not CSV"
+
+
+def _problem(row, paths):
+    """Why a row of cells cannot be used (None when it can)."""
+    n = len(paths)
+    if len(row) != n + len(COLUMNS):
+        return "with the wrong number of cells"
+    try:
+        for text, key in zip(row[n:], RESULT_FIELDS):
+            result_value(text, key, None)
+    except ValueError:
+        return "with a result that is not a number"
+    return None if row[n + len(RESULT_FIELDS)] in STATUSES else "with an unknown status"
+
+
+def scan(folder: Path, paths) -> Stored:
+    """Read and check every line of results.csv without changing the file; a header
+    other than this sweep's is a SceneError naming --out."""
+    path = Path(folder) / RESULTS
+    if not path.is_file():
+        return Stored([], {}, False)
+    *lines, tail = path.read_bytes().split(b"\n")
+    if not lines:
+        return Stored([], {}, bool(tail))
+    head, why = _cells(lines[0])
+    if head != header(paths):
+        raise SceneError("--out", f"{path} has the columns {head if why is None else why}, "
+                         f"this sweep writes {header(paths)}; give another --out, or --fresh")
+    rows, dropped = [], {}
+    for line in lines[1:]:
+        row, why = _cells(line)
+        why = why or _problem(row, paths)
+        if why is None:
+            rows.append(row)
+        else:
+            dropped[why] = dropped.get(why, 0) + 1
+    return Stored(rows, dropped, bool(tail))
 
 
 def read_rows(folder: Path, paths) -> list:
-    """The stored rows (lists of cells) of results.csv, [] when there is none."""
-    path = Path(folder) / RESULTS
-    if not path.is_file():
-        return []
-    rows = list(csv.reader(io.StringIO(_complete_lines(path))))
-    if not rows:
-        return []
-    if rows[0] != header(paths):
-        raise SceneError("--out", f"{path} has the columns {rows[0]}, this sweep writes "
-                         f"{header(paths)}; give another --out, or --fresh")
-    width = len(rows[0])
-    return [r for r in rows[1:] if len(r) == width]
+    """The usable rows of results.csv ([] when there is none); the file is not changed."""
+    return scan(folder, paths).rows
+
+
+def load_rows(folder: Path, paths, stream=None) -> list:
+    """The usable rows, for a sweep about to append: when lines were dropped or the last
+    one is torn, results.csv is first rewritten with the usable rows only (once all were
+    read and checked), and one line on `stream` (stderr) says how many were dropped."""
+    stored = scan(folder, paths)
+    if stored.dropped or stored.torn:
+        rewrite(folder, paths, stored.rows)
+    if stored.dropped:
+        reasons = ", ".join(f"{n} {why}" for why, n in stored.dropped.items())
+        print(f"fem-impact sweep: {Path(folder) / RESULTS}: dropped {sum(stored.dropped.values())} "
+              f"unreadable row(s) ({reasons}); their points are computed again",
+              file=stream or sys.stderr)
+    return stored.rows
 
 
 class Appender:
@@ -150,12 +227,6 @@ def write_parquet(folder: Path, columns: dict) -> Path | None:
     except ImportError:
         return None
     target = Path(folder) / PARQUET
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{PARQUET}-")
-    os.close(fd)
-    try:
-        pq.write_table(pa.table(columns), tmp)
-        os.replace(tmp, target)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    with atomic_path(target, "--out") as tmp:
+        pq.write_table(pa.table(columns), str(tmp))
     return target

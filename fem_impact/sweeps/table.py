@@ -17,7 +17,7 @@ def row_cells(values, row: dict) -> list:
         [row["status"], one_line(row["message"])]
 
 
-def _result(text: str, key: str, missing):
+def result_value(text: str, key: str, missing):
     if text == "":
         return missing
     return int(text) if key in INTEGER_FIELDS else float(text)
@@ -53,7 +53,7 @@ def structured(paths, points, rows):
     n = len(paths)
     records = []
     for values, cells in zip(points, rows):
-        results = [_result(text, key, 0 if key in INTEGER_FIELDS else math.nan)
+        results = [result_value(text, key, 0 if key in INTEGER_FIELDS else math.nan)
                    for text, key in zip(cells[n:], RESULT_FIELDS)]
         varied = [v if _varied_dtype([v]) != "O" or isinstance(v, str) else cell(v) for v in values]
         records.append(tuple(varied) + tuple(results) + tuple(cells[n + len(RESULT_FIELDS):]))
@@ -72,7 +72,7 @@ def typed_columns(paths, rows) -> dict:
         out[path] = [int(v) for v in parsed] if whole else \
             [float(v) for v in parsed] if numeric else [r[j] for r in rows]
     for j, key in enumerate(RESULT_FIELDS):
-        out[key] = [_result(r[n + j], key, None) for r in rows]
+        out[key] = [result_value(r[n + j], key, None) for r in rows]
     out["status"] = [r[n + len(RESULT_FIELDS)] for r in rows]
     out["message"] = [r[n + len(RESULT_FIELDS) + 1] for r in rows]
     return out

@@ -57,9 +57,14 @@ def test_a_torn_last_row_is_dropped_and_cut_off(tmp_path):
     out.close()
     with open(tmp_path / store.RESULTS, "a") as fh:
         fh.write("3.0,0.7,,1,0.0001")               # a crash in the middle of a row
+    torn = (tmp_path / store.RESULTS).read_bytes()
     rows = store.read_rows(tmp_path, paths)
     assert [r[:2] for r in rows] == [["1.0", "0.5"], ["2.0", "0.6"]]
-    assert (tmp_path / store.RESULTS).read_text().endswith("ok,\n")
+    assert (tmp_path / store.RESULTS).read_bytes() == torn            # reading changes nothing
+    stderr = io.StringIO()
+    assert store.load_rows(tmp_path, paths, stderr) == rows           # a sweep about to append:
+    assert (tmp_path / store.RESULTS).read_text().endswith("ok,\n")   # the torn row cut off
+    assert stderr.getvalue() == ""                                    # a crash's trace, no news
     with pytest.raises(SceneError, match="columns"):
         store.read_rows(tmp_path, ["b"])
 

@@ -1,0 +1,168 @@
+"""Output files are regular files only (docs/outputs.md): a device, FIFO, socket or folder
+at the target is refused before the run, a symbolic link is written through, the mode of
+a replaced file is kept, and SIGTERM or SIGHUP mid-write leaves no temporary file.
+
+Device nodes are made in tmp_path (never a real /dev path) and are never opened."""
+
+import os
+import signal
+import socket
+import stat
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from fem_impact import cli
+from fem_impact.atomic import atomic_path, check_output_dir, check_output_file, write_text
+from fem_impact.errors import SceneError
+
+pytestmark = pytest.mark.timeout(60)
+RUN = ["run", "axial-free", "--set", "bodies.rod.modes.count=2", "-q"]
+
+
+def _fifo(tmp_path):
+    path = tmp_path / "pipe"
+    os.mkfifo(path)
+    return path, "a named pipe (FIFO)"
+
+
+def _device(tmp_path):
+    """A character device like /dev/null (major 1, minor 3), made here: needs root."""
+    path = tmp_path / "null"
+    try:
+        os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+    except (PermissionError, AttributeError):
+        pytest.skip("making a device node needs root")
+    return path, "a character device"
+
+
+def _socket(tmp_path):
+    path = tmp_path / "sock"
+    server = socket.socket(socket.AF_UNIX)
+    server.bind(str(path))
+    server.close()                      # the socket file stays
+    return path, "a socket"
+
+
+def _kind(path):
+    return stat.S_IFMT(os.lstat(path).st_mode)
+
+
+@pytest.mark.parametrize("make", [_fifo, _device, _socket])
+@pytest.mark.parametrize("option, name", [("--csv", ""), ("--plot", ".png")])
+def test_a_special_file_is_refused_before_the_run(tmp_path, capsys, monkeypatch, make, option, name):
+    special, words = make(tmp_path)
+    if name:                            # --plot needs a figure suffix: a link named .png
+        os.symlink(special, tmp_path / "out.png")
+    target = tmp_path / "out.png" if name else special
+    kind = _kind(special)
+    monkeypatch.setattr("fem_impact.simulate", lambda scene: pytest.fail("simulated"))
+    assert cli.main(RUN + [option, str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"fem-impact: error: {option}: ") and words in err
+    assert len(err.splitlines()) == 1
+    assert _kind(special) == kind                       # left as it was
+    assert sorted(os.listdir(tmp_path)) == sorted([special.name] + (["out.png"] if name else []))
+
+
+def test_the_helper_refuses_at_write_time_too(tmp_path):
+    """A target that became a FIFO after the early check is still not replaced."""
+    path, _ = _fifo(tmp_path)
+    with pytest.raises(SceneError, match="FIFO") as info:
+        with atomic_path(path, "--csv") as tmp:
+            tmp.write_text("x")
+    assert info.value.field == "--csv" and stat.S_ISFIFO(os.lstat(path).st_mode)
+    assert os.listdir(tmp_path) == ["pipe"]
+
+
+def test_a_symlink_is_written_through_and_stays(tmp_path, capsys):
+    real = tmp_path / "data" / "real.csv"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    os.chmod(real, 0o640)
+    link = tmp_path / "link.csv"
+    os.symlink(os.path.relpath(real, tmp_path), link)
+    assert check_output_file(link, "--csv") == real
+    assert cli.main(RUN + ["--csv", str(link)]) == 0
+    assert link.is_symlink() and os.readlink(link) == "data/real.csv"
+    assert real.read_text().startswith("t_s,") and stat.S_IMODE(real.stat().st_mode) == 0o640
+    assert sorted(os.listdir(tmp_path)) == ["data", "link.csv"] and os.listdir(real.parent) == ["real.csv"]
+
+
+def test_a_dangling_symlink_creates_its_target(tmp_path):
+    link = tmp_path / "link.txt"
+    os.symlink("made.txt", link)
+    write_text(link, "x\n")
+    assert link.is_symlink() and (tmp_path / "made.txt").read_text() == "x\n"
+    os.symlink("loop", tmp_path / "loop")
+    with pytest.raises(SceneError) as info:
+        check_output_file(tmp_path / "loop", "--csv")
+    assert info.value.field == "--csv"
+
+
+@pytest.mark.parametrize("mode", [0o600, 0o640, 0o664, 0o755])
+def test_a_replaced_file_keeps_its_mode(tmp_path, mode):
+    path = tmp_path / "kept.txt"
+    path.write_text("old")
+    os.chmod(path, mode)
+    old = os.umask(0o077)                   # a new file would get 0600
+    try:
+        write_text(path, "new")
+    finally:
+        os.umask(old)
+    assert path.read_text() == "new" and stat.S_IMODE(path.stat().st_mode) == mode
+
+
+def test_output_folders_follow_links_and_refuse_files(tmp_path):
+    real = tmp_path / "frames"
+    real.mkdir()
+    os.symlink(real, tmp_path / "link")
+    assert check_output_dir(tmp_path / "link", "--vtk") == real
+    path, _ = _fifo(tmp_path)
+    with pytest.raises(SceneError, match="not a directory") as info:
+        check_output_dir(path, "--vtk")
+    assert info.value.field == "--vtk"
+    with pytest.raises(SceneError, match="does not exist"):
+        check_output_dir(tmp_path / "no" / "frames", "--vtk")
+
+
+def test_a_report_folder_given_as_a_link_is_the_folder_it_points_at(tmp_path):
+    from fem_impact.compare.report.build import check_out_dir
+    real = tmp_path / "report"
+    real.mkdir()
+    os.symlink(real, tmp_path / "link")
+    assert check_out_dir(tmp_path / "link") == real
+
+
+# A run whose figure (or table) writer is made to send `signal` to its own process after
+# writing half of the temporary file: the signal arrives mid-write, at a known point.
+SIGNAL_MID_WRITE = textwrap.dedent("""
+    import os, signal, sys
+    import numpy
+    from matplotlib.figure import Figure
+    from fem_impact import cli
+    def half_then_signal(fname):
+        with open(fname, "w") as fh:
+            fh.write("partial")
+        os.kill(os.getpid(), getattr(signal, sys.argv[1]))
+        raise AssertionError("the signal did not stop the writer")
+    Figure.savefig = lambda self, fname, *args, **kwargs: half_then_signal(fname)
+    numpy.savetxt = lambda fname, *args, **kwargs: half_then_signal(fname)
+    sys.exit(cli.main(sys.argv[2:]))
+""")
+
+
+
+@pytest.mark.parametrize("name", ["SIGTERM", "SIGHUP"])
+@pytest.mark.parametrize("option, file", [("--plot", "p.png"), ("--csv", "t.csv")])
+def test_a_signal_during_a_write_leaves_the_old_file_and_no_temporary(tmp_path, name, option, file):
+    pytest.importorskip("matplotlib")
+    target = tmp_path / file
+    target.write_text("old")
+    out = subprocess.run([sys.executable, "-c", SIGNAL_MID_WRITE, name, *RUN, option, str(target)],
+                         capture_output=True, text=True, timeout=50,
+                         preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
+    assert out.returncode == 128 + getattr(signal, name), out.stderr
+    assert os.listdir(tmp_path) == [file] and target.read_text() == "old"

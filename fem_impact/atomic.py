@@ -99,6 +99,18 @@ def _umask() -> int:
     return mask
 
 
+def temp_dir_beside(target, prefix: str, suffix: str = "") -> Path:
+    """A new hidden folder beside the folder `target`, to be filled and renamed onto it:
+    with the mode of the folder it replaces, else a new folder's 0777 & ~umask (mkdtemp's
+    0700 would make a replaced report or VTK folder private)."""
+    target = Path(target)
+    tmp = tempfile.mkdtemp(prefix=prefix, suffix=suffix, dir=target.parent)
+    old = _existing(target, target, str(target))
+    keep = old is not None and stat.S_ISDIR(old.st_mode)
+    os.chmod(tmp, stat.S_IMODE(old.st_mode) if keep else 0o777 & ~_umask())
+    return Path(tmp)
+
+
 def _settle(tmp: str, old):
     """On disk, with the mode (and owner) of the file it replaces, or a new file's mode."""
     fd = os.open(tmp, os.O_RDONLY)
@@ -113,9 +125,10 @@ def _settle(tmp: str, old):
 
 
 @contextlib.contextmanager
-def atomic_path(path, option: str | None = None):
+def atomic_path(path, option: str | None = None, keep_suffix: bool = False):
     """Yield a temporary file path beside the file `path` names (a link followed); write
-    it completely inside the block. When the block completes, the file replaces the target
+    it completely inside the block (`keep_suffix`: the temporary name ends like the
+    target's, for writers that take the format from it). When the block completes, the file replaces the target
     in one rename, keeping the target's permission bits; on any exception (Ctrl-C, SIGTERM,
     SIGHUP included) it is removed and the target is left as it was. A target that is not
     a regular file: SceneError naming `option` (default: the path)."""
@@ -123,7 +136,8 @@ def atomic_path(path, option: str | None = None):
     target = check_output_file(path, option)
     with stop_signals_raise():
         old = _existing(target, Path(path), option)
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        suffix = ".tmp" + (target.suffix if keep_suffix else "")
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=suffix, dir=target.parent)
         os.close(fd)
         try:
             yield Path(tmp)

@@ -14,8 +14,8 @@ import threading
 @contextlib.contextmanager
 def stop_signals_raise():
     """While inside, SIGTERM and SIGHUP raise SystemExit(128 + signal number) instead of
-    killing the process outright, so an export stopped by `kill` or a closed terminal
-    still removes its temporary folder. Only signals left at their default action are
+    killing the process outright, so a writer stopped by `kill` or a closed terminal
+    still removes its temporary file or folder. Only signals left at their default action are
     taken over (an ignored SIGHUP under nohup stays ignored), and only in the main thread
     (the only one Python lets set handlers); the previous handlers come back on exit."""
     if threading.current_thread() is not threading.main_thread():

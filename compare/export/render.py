@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fem_impact.atomic import atomic_path
 from fem_impact.compare.export.vtk import default_mode_scale, mode_arrays, write_impact_vtk
 
 _PROBE = ("import pyvista as pv\n"
@@ -99,7 +100,8 @@ def _fit_xy(plotter, lo, hi, aspect, right=0.0):
 def _save(plotter, path):
     path = Path(path)
     try:
-        plotter.screenshot(str(path))
+        with atomic_path(path, keep_suffix=True) as tmp:     # the format is the suffix's
+            plotter.screenshot(str(tmp))
     finally:
         plotter.close()
     return path

@@ -34,7 +34,6 @@ import os
 import re
 import secrets
 import shutil
-import tempfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
 from xml.sax.saxutils import quoteattr
@@ -42,7 +41,7 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from fem_impact.atomic import atomic_path, check_output_dir, check_output_file
+from fem_impact.atomic import atomic_path, check_output_dir, check_output_file, temp_dir_beside
 from fem_impact.bodies import FlexibleModel, rotation
 from fem_impact.stop_signals import stop_signals_raise
 from fem_impact.contact import hertz_force
@@ -279,8 +278,7 @@ def write_impact_vtk(result, directory, frames=100, points=101) -> Path:
         check_output_file(directory / f"{stem}.pvd", "--vtk")
     times = sample_times(result, frames)
     try:
-        tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", suffix=".tmp",
-                                    dir=directory.parent))
+        tmp = temp_dir_beside(directory, f".{directory.name}.", ".tmp")
     except OSError as exc:
         raise SceneError("--vtk", f"cannot write next to {str(directory)!r}: {exc}") from None
     folder = f"{stem}.frames-{secrets.token_hex(4)}"

@@ -23,11 +23,10 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-from fem_impact.atomic import follow_link
+from fem_impact.atomic import follow_link, temp_dir_beside
 from fem_impact.stop_signals import stop_signals_raise
 from fem_impact.compare.convergence.runs import RunCache
 from fem_impact.compare.progress import Progress
@@ -119,7 +118,7 @@ def generate_report(scenes=PAPER_SCENES, out="fem-impact-report", *, quick=False
     if not isinstance(progress, Progress):
         progress = Progress(quiet=not progress)
     cache = RunCache((cache_path or out / "runs.json") if reuse else None)
-    tmp = Path(tempfile.mkdtemp(dir=out.resolve().parent, prefix=f".{out.name}.tmp-"))
+    tmp = temp_dir_beside(out.resolve(), f".{out.name}.tmp-")        # the old folder's mode
     try:
         with stop_signals_raise():             # SIGTERM, SIGHUP: clean up like Ctrl-C
             with progress:

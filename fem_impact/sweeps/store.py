@@ -2,9 +2,13 @@
 
 Nothing is lost: rows are appended, flushed and fsync'ed before their points are
 reported, and a row cut short by a crash (no final newline) is dropped on the next run,
-which computes that point again. Files rewritten whole (the sorted table at the end,
-sweep.toml, results.parquet) go through a temporary file in the same folder and
-os.replace, so a reader never sees half of one.
+which computes that point again. So is a row that cannot be read (bytes that are not
+UTF-8, a wrong number of cells, a result that is not a number, an unknown status), with
+one line on stderr; the file is rewritten only once every line was read and checked.
+Files rewritten whole (the sorted table at the end, sweep.toml, results.parquet) go
+through `fem_impact.atomic` (a temporary file in the same folder, os.replace, the old
+file's mode kept), so a reader never sees half of one. One sweep at a time holds the
+folder (`sweeps.lock`). docs/outputs.md.
 """
 
 from __future__ import annotations

@@ -166,3 +166,19 @@ def test_a_signal_during_a_write_leaves_the_old_file_and_no_temporary(tmp_path, 
                          preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
     assert out.returncode == 128 + getattr(signal, name), out.stderr
     assert os.listdir(tmp_path) == [file] and target.read_text() == "old"
+
+
+def test_a_folder_built_beside_its_target_gets_the_target_mode(tmp_path):
+    """Report and VTK folders are built in a hidden folder and renamed into place:
+    mkdtemp's 0700 would make a replaced or new folder private."""
+    from fem_impact.atomic import temp_dir_beside
+    old = os.umask(0o022)
+    try:
+        new = temp_dir_beside(tmp_path / "absent", ".absent.")
+        (tmp_path / "kept").mkdir()
+        os.chmod(tmp_path / "kept", 0o750)
+        kept = temp_dir_beside(tmp_path / "kept", ".kept.")
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(new.stat().st_mode) == 0o755
+    assert stat.S_IMODE(kept.stat().st_mode) == 0o750

@@ -118,7 +118,8 @@ def _settle(tmp: str, old):
         os.fsync(fd)
     finally:
         os.close(fd)
-    if old is not None and (old.st_uid, old.st_gid) != (os.geteuid(), os.getegid()):
+    owner = (os.geteuid(), os.getegid()) if hasattr(os, "geteuid") else None   # POSIX only
+    if old is not None and owner is not None and (old.st_uid, old.st_gid) != owner:
         with contextlib.suppress(OSError):        # only root may give a file away
             os.chown(tmp, old.st_uid, old.st_gid)
     os.chmod(tmp, stat.S_IMODE(old.st_mode) if old is not None else 0o666 & ~_umask())

@@ -53,16 +53,23 @@ def _write_vtk(result, directory, quiet):
     note(f"wrote {pvd}: ParaView collection of {frames} frames{where} (open the .pvd)", quiet)
 
 
+def _written(path) -> str:
+    """`path` as the status line names it: a link with the file it points at (written)."""
+    from fem_impact.atomic import follow_link
+    target = follow_link(path)
+    return str(path) if str(target) == str(path) else f"{path} (a link to {target})"
+
+
 def _write_series(result, args):
     from fem_impact.time_history import history
     from fem_impact.timeseries import plot_history, write_csv
     hist = history(result)
     if args.csv:
         write_csv(hist, args.csv)
-        note(f"wrote {args.csv}: {len(hist.t)} time samples", args.quiet)
+        note(f"wrote {_written(args.csv)}: {len(hist.t)} time samples", args.quiet)
     if args.plot:
         plot_history(hist, args.plot, title=f"{result.scene}: e = {result.e:.6f}")
-        note(f"wrote {args.plot}", args.quiet)
+        note(f"wrote {_written(args.plot)}", args.quiet)
 
 
 def run_command(args) -> int:

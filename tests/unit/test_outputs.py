@@ -85,7 +85,8 @@ def test_a_symlink_is_written_through_and_stays(tmp_path, capsys):
     link = tmp_path / "link.csv"
     os.symlink(os.path.relpath(real, tmp_path), link)
     assert check_output_file(link, "--csv") == real
-    assert cli.main(RUN + ["--csv", str(link)]) == 0
+    assert cli.main([a for a in RUN if a != "-q"] + ["--csv", str(link)]) == 0
+    assert f"wrote {link} (a link to {real}): " in capsys.readouterr().err
     assert link.is_symlink() and os.readlink(link) == "data/real.csv"
     assert real.read_text().startswith("t_s,") and stat.S_IMODE(real.stat().st_mode) == 0o640
     assert sorted(os.listdir(tmp_path)) == ["data", "link.csv"] and os.listdir(real.parent) == ["real.csv"]

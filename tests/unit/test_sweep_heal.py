@@ -161,3 +161,31 @@ def test_a_killed_sweep_does_not_keep_the_folder(stored):
     table = _sweep(folder)
     assert list(table["wall_time_s"]) == list(first["wall_time_s"])       # all reused
     assert not (folder / LOCK).exists()
+
+
+# A sweep whose points take 0.3 s each and that says on stdout when it starts one: the
+# second sweep below then surely starts while the first is computing.
+SLOW_SWEEP = ("import sys, time\nimport fem_impact\nfrom fem_impact import cli\n"
+              "real = fem_impact.simulate\n"
+              "def slow(scene):\n    print('computing', flush=True)\n    time.sleep(0.3)\n"
+              "    return real(scene)\n"
+              "fem_impact.simulate = slow\nsys.exit(cli.main(sys.argv[1:]))")
+
+
+def test_two_sweeps_on_one_out_compute_each_point_once(tmp_path, capsys):
+    folder = tmp_path / "store"
+    first = subprocess.Popen([sys.executable, "-c", SLOW_SWEEP, *SWEEP, "--out", str(folder)],
+                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        assert first.stdout.readline() == "computing\n"
+        assert cli.main(SWEEP + ["--out", str(folder)]) == 2
+        assert f"in use by another sweep (process {first.pid})" in capsys.readouterr().err
+        out, _ = first.communicate(timeout=50)
+    finally:
+        first.kill()
+        first.wait(timeout=30)
+        first.stdout.close()
+    assert first.returncode == 0
+    assert out.count("computing") == 3 and "4 points: 4 computed, 0 reused" in out
+    assert cli.main(SWEEP + ["--out", str(folder)]) == 0
+    assert "4 points: 0 computed, 4 reused" in capsys.readouterr().out

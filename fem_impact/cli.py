@@ -31,7 +31,8 @@ def _check_outputs(args):
         check_output_file(args.csv, "--csv")
     if args.plot:
         from fem_impact.timeseries import check_plot_path
-        check_plot_path(check_output_file(args.plot, "--plot"))
+        check_output_file(args.plot, "--plot")
+        check_plot_path(args.plot)            # the format of the name given, a link's too
     if args.vtk and _plugin("fem_impact.exporters", "vtk") is None:
         raise SceneError("--vtk", "VTK export needs the compare package (pip install fem-impact[report])")
     if args.vtk:

@@ -26,14 +26,17 @@ def _print_json(data):
 
 def _check_outputs(args):
     """Refuse unusable output options before the simulation, not after it."""
-    from fem_impact.atomic import check_output_file
+    from fem_impact.atomic import check_output_dir, check_output_file
     if args.csv:
         check_output_file(args.csv, "--csv")
     if args.plot:
         from fem_impact.timeseries import check_plot_path
-        check_plot_path(check_output_file(args.plot, "--plot"))
+        check_output_file(args.plot, "--plot")
+        check_plot_path(args.plot)            # the format of the name given, a link's too
     if args.vtk and _plugin("fem_impact.exporters", "vtk") is None:
         raise SceneError("--vtk", "VTK export needs the compare package (pip install fem-impact[report])")
+    if args.vtk:
+        check_output_dir(args.vtk, "--vtk")
 
 
 def _mode_summary(scene) -> str:
@@ -51,16 +54,23 @@ def _write_vtk(result, directory, quiet):
     note(f"wrote {pvd}: ParaView collection of {frames} frames{where} (open the .pvd)", quiet)
 
 
+def _written(path) -> str:
+    """`path` as the status line names it: a link with the file it points at (written)."""
+    from fem_impact.atomic import follow_link
+    target = follow_link(path)
+    return str(path) if str(target) == str(path) else f"{path} (a link to {target})"
+
+
 def _write_series(result, args):
     from fem_impact.time_history import history
     from fem_impact.timeseries import plot_history, write_csv
     hist = history(result)
     if args.csv:
         write_csv(hist, args.csv)
-        note(f"wrote {args.csv}: {len(hist.t)} time samples", args.quiet)
+        note(f"wrote {_written(args.csv)}: {len(hist.t)} time samples", args.quiet)
     if args.plot:
         plot_history(hist, args.plot, title=f"{result.scene}: e = {result.e:.6f}")
-        note(f"wrote {args.plot}", args.quiet)
+        note(f"wrote {_written(args.plot)}", args.quiet)
 
 
 def run_command(args) -> int:

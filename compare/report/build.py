@@ -23,11 +23,11 @@ import json
 import os
 import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
 
-from fem_impact.compare.export.stop_signals import stop_signals_raise
+from fem_impact.atomic import follow_link, temp_dir_beside
+from fem_impact.stop_signals import stop_signals_raise
 from fem_impact.compare.convergence.runs import RunCache
 from fem_impact.compare.progress import Progress
 from fem_impact.compare.report.context import versions
@@ -40,9 +40,10 @@ REPORT_MARKERS = ("report.html", "report.md", "report.json", "runs.json")
 
 
 def check_out_dir(out) -> Path:
-    """OUT as a Path; ValueError unless it is absent, an empty directory or a previous
-    report (never overwrite anything else), with a writable parent."""
-    out = Path(out).expanduser()
+    """OUT as a Path (a symbolic link followed: the folder it points at is replaced);
+    ValueError unless it is absent, an empty directory or a previous report (never
+    overwrite anything else), with a writable parent."""
+    out = follow_link(Path(out).expanduser())
     if out.exists():
         if not out.is_dir():
             raise ValueError(f"{out} exists and is not a directory")
@@ -117,7 +118,7 @@ def generate_report(scenes=PAPER_SCENES, out="fem-impact-report", *, quick=False
     if not isinstance(progress, Progress):
         progress = Progress(quiet=not progress)
     cache = RunCache((cache_path or out / "runs.json") if reuse else None)
-    tmp = Path(tempfile.mkdtemp(dir=out.resolve().parent, prefix=f".{out.name}.tmp-"))
+    tmp = temp_dir_beside(out.resolve(), f".{out.name}.tmp-")        # the old folder's mode
     try:
         with stop_signals_raise():             # SIGTERM, SIGHUP: clean up like Ctrl-C
             with progress:

@@ -99,10 +99,11 @@ def compiled_entry(kind: str = "linear"):
     if kind in _COMPILED:
         return _COMPILED[kind]
     import numba
+    from fem_impact.kernel.cache_heal import heal_on_load
     _register_jitable()
     _install_locator()
     module, name = ENTRIES[kind]
-    func = numba.njit(cache=True)(getattr(importlib.import_module(module), name))
+    func = heal_on_load(numba.njit(cache=True)(getattr(importlib.import_module(module), name)))
     _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
     return _COMPILED[kind]
 
@@ -149,9 +150,10 @@ def compiled_function(func):
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
         import numba
+        from fem_impact.kernel.cache_heal import heal_on_load
         _register_jitable()
         _install_locator()
-        _COMPILED[key] = numba.njit(cache=True)(func)
+        _COMPILED[key] = heal_on_load(numba.njit(cache=True)(func))     # a damaged cache: rebuilt
     return _COMPILED[key]
 
 
@@ -210,11 +212,11 @@ def cache_is_warm(kind: str = "linear") -> bool:
 def warm_up(nonlinear: bool = False):
     """Compile the linear core (and with `nonlinear`, the nonlinear time loop) or load them
     from the disk cache, with a small run each."""
-    import fem_impact
-    fem_impact.simulate(fem_impact.load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
+    from fem_impact.scene_io import load_scene
+    from fem_impact.simulation import simulate
+    simulate(load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
     if nonlinear:
-        fem_impact.simulate(fem_impact.load_scene("transverse-free", ["bodies.beam.modes.count=2",
-                                                                      "solver.jit=true"]))
+        simulate(load_scene("transverse-free", ["bodies.beam.modes.count=2", "solver.jit=true"]))
 
 
 def main(argv=None):

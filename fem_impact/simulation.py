@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import time
+from collections import namedtuple
 
 import numpy as np
 
@@ -69,6 +70,7 @@ def simulate(scene) -> SimulationResult:
     wall = time.perf_counter()
     system = build_system(scene)
     speed, duration = time_scales(system)
+    check_cost(cost_floor(system), scene.solver, duration, floor=True)   # before the O(n³) form
     form = build_form(system, speed, duration)
     initially, closing = initial_contacts(system)
     t_end = scene.solver.time_limit or (closing + TIME_LIMIT_CONTACT_TIMES * duration)
@@ -78,7 +80,7 @@ def simulate(scene) -> SimulationResult:
         raise SceneError("solver.time_limit", f"the bodies never touched within {t_end:.3g} s; "
                          "check positions and velocities, or raise the time limit")
     if traj.end_reason != "separated for good":
-        raise SceneError("solver.time_limit", _unfinished(traj, initially, t_end))
+        raise SceneError(*_unfinished(traj, initially, t_end, scene.solver.max_steps))
     return summarise(system, form, traj, initially, time.perf_counter() - wall)
 
 
@@ -122,8 +124,28 @@ def estimated_steps(form, solver, duration):
     return steps
 
 
-def check_cost(form, solver, duration):
-    """Refuse up front a run that would take more than solver.max_steps steps."""
+# what `estimated_steps` reads of a Form: 1/ω_c of a clamped frame (s) and the frequencies ω
+CostFloor = namedtuple("CostFloor", ["coupled_period", "w"])
+
+
+def cost_floor(system) -> CostFloor:
+    """Bounds of a Form's time scales from the system alone, without its dense eigen-solve
+    (O(n³): 2000 clamped-frame modes take seconds to minutes): ω_j = √(k_j/m_j) of each
+    mode with the reference coordinates held. Holding coordinates lowers the highest
+    eigenvalue of K x = λ M₀ x (Rayleigh's quotient over a subspace) and the modal block
+    of M₀ is diagonal, so these ω bound the Form's highest frequencies from below: steps
+    estimated from them are at most those from the Form."""
+    from fem_impact.kernel.form import coupled_period, decoupled, reduced_linear_part
+    M0, K, _ = reduced_linear_part(system)
+    elastic = K > 0.0
+    w = np.sqrt(K[elastic] / np.diag(M0)[elastic])
+    coupled = ~decoupled(M0)[elastic]
+    return CostFloor(coupled_period(system, w[coupled]), w if w.size else np.zeros(1))
+
+
+def check_cost(form, solver, duration, floor=False):
+    """Refuse up front a run that would take more than solver.max_steps steps; `form` is a
+    Form, or with floor=True a `cost_floor` (whose estimate is a lower bound)."""
     steps = estimated_steps(form, solver, duration)
     if steps <= solver.max_steps:
         return
@@ -134,7 +156,8 @@ def check_cost(form, solver, duration):
     else:
         why = (f"{solver.method} steps are limited by the highest mode ({form.w.max():.3g} rad/s) or by "
                "solver.max_step; the default method, modal-collocation, is not")
-    raise SceneError("solver.max_steps", f"this run needs about {steps:.3g} steps, more than "
+    raise SceneError("solver.max_steps", f"this run needs {'at least' if floor else 'about'} "
+                     f"{steps:.3g} steps, more than "
                      f"solver.max_steps = {solver.max_steps}: {why}; or raise solver.max_steps")
 
 
@@ -160,10 +183,16 @@ def _integrate(system, form, solver, initially, t_end, speed, duration):
                      stop=SeparationCheck(system), max_steps=solver.max_steps)
 
 
-def _unfinished(traj, initially, t_end):
-    if traj.end_reason not in ("time limit", ""):
-        return f"the run stopped at {traj.times[-1]:.3g} s: {traj.end_reason}"
+def _unfinished(traj, initially, t_end, max_steps):
+    """(field, message) of a run that ended before the bodies separated for good: the
+    field is the limit that stopped it."""
     still = "still in contact" if any(_active_at_end(traj, initially)) else \
         "apart, but a re-contact not yet excluded"
-    return (f"the run reached {t_end:.3g} s with the bodies {still}; raise solver.time_limit "
-            "(or remove it: the default follows the contact time)")
+    if traj.end_reason.startswith("step limit"):
+        return "solver.max_steps", (f"the run stopped at {traj.times[-1]:.3g} s after "
+                                    f"solver.max_steps = {max_steps} steps, with the bodies {still}; "
+                                    "raise solver.max_steps (or loosen solver.rtol)")
+    if traj.end_reason not in ("time limit", ""):
+        return "solver", f"the run stopped at {traj.times[-1]:.3g} s: {traj.end_reason}"
+    return "solver.time_limit", (f"the run reached {t_end:.3g} s with the bodies {still}; raise "
+                                 "solver.time_limit (or remove it: the default follows the contact time)")

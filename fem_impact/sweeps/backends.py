@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from fem_impact.errors import SceneError
 
 CONNECT_S = 10.0           # how long --scheduler ADDRESS tries to reach the scheduler
+HANDSHAKE_S = 5.0          # and then waits for its handshake (a scheduler answers at once)
 WORKER_WAIT_S = 60.0       # and then waits for its first worker
 
 
@@ -127,12 +128,7 @@ def dask_backend(scheduler: str, jobs: int | None) -> Backend:
         closers.append(cluster.close)
         client = Client(cluster)
     else:
-        try:
-            client = Client(scheduler, timeout=CONNECT_S)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SceneError("--scheduler", f"cannot reach a Dask scheduler at {scheduler!r} "
-                             f"({exc}); give its address, e.g. tcp://10.0.0.5:8786, "
-                             "or 'local'") from None
+        client = _connect(Client, scheduler)
     closers.append(client.close)
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT_S)
@@ -144,6 +140,57 @@ def dask_backend(scheduler: str, jobs: int | None) -> Backend:
     threads = sum(client.nthreads().values())
     return Backend(client.get_executor(pure=False), 2 * threads,
                    f"Dask at {client.scheduler.address} ({threads} worker threads)", closers)
+
+
+def _handshake(scheduler):
+    """Dask's own handshake with `scheduler`, bounded by CONNECT_S + HANDSHAKE_S in all:
+    Client() bounds the TCP connection only (OSError after CONNECT_S) and waits forever
+    for the handshake of a server that accepts and stays silent. Raises what the
+    handshake raised; TimeoutError when no handshake came."""
+    import asyncio
+    from distributed.comm import connect
+
+    async def shake():
+        comm = await asyncio.wait_for(connect(scheduler, timeout=CONNECT_S),
+                                      CONNECT_S + HANDSHAKE_S)
+        await comm.close()
+
+    outcome = []
+
+    def target():              # a thread of its own: the caller may run an event loop
+        try:
+            asyncio.run(shake())
+        except BaseException as exc:       # noqa: B036 - handed to the caller
+            outcome.append(exc)
+    thread = threading.Thread(target=target, name="fem-impact-dask-probe", daemon=True)
+    thread.start()
+    thread.join(CONNECT_S + HANDSHAKE_S + 5.0)
+    if thread.is_alive():
+        raise TimeoutError
+    if outcome:
+        raise outcome[0]
+
+
+def _connect(Client, scheduler):
+    """A Client on `scheduler`, or SceneError("--scheduler") saying why not: nothing
+    listens there, or something does that is not a Dask scheduler."""
+    try:
+        _handshake(scheduler)
+        return Client(scheduler, timeout=CONNECT_S)
+    except TimeoutError:                   # connected, but no handshake came back
+        why = (f"something accepts connections at {scheduler!r} but sent no Dask handshake "
+               f"within {CONNECT_S + HANDSHAKE_S:g} s: it is not a Dask scheduler (or one too busy to answer)")
+    except OSError as exc:                 # refused, unreachable, reset, or a timed-out connect
+        why = f"cannot reach a Dask scheduler at {scheduler!r} ({exc})"
+    except ValueError as exc:              # e.g. an unknown protocol in the address
+        why = f"{scheduler!r} is not a Dask scheduler address ({exc})"
+    except (Exception, MemoryError) as exc:  # noqa: B014 - an answer Dask cannot parse
+        # a server that speaks another protocol: its first bytes read as a frame length
+        # of exabytes (MemoryError) or as a message of the wrong shape (AssertionError ...)
+        why = (f"something answers at {scheduler!r} but it is not a Dask scheduler (its "
+               f"reply could not be read as Dask's protocol: {type(exc).__name__})")
+    raise SceneError("--scheduler", f"{why}; give a Dask scheduler's address, e.g. "
+                     "tcp://10.0.0.5:8786 (`dask scheduler` prints it), or 'local'")
 
 
 def open_backend(jobs, scheduler, points) -> Backend:

@@ -70,7 +70,7 @@ def sweep_command(args) -> int:
     try:
         outcome = run_sweep(args.scene, plan, overrides=args.set, out=out, jobs=args.jobs,
                             scheduler=args.scheduler, progress="quiet" if args.quiet else "auto",
-                            retry_errors=args.retry_errors, fresh=args.fresh)
+                            retry_errors=args.retry_errors, fresh=args.fresh, out_option="--out")
     except SweepInterrupted as exc:
         print(f"fem-impact: {exc}", file=sys.stderr)
         return INTERRUPTED

@@ -61,9 +61,10 @@ def _number(raw: str, field: str, what: str):
     return value
 
 
-def spaced(kind: str, arguments: str, field: str) -> tuple[list, str]:
+def spaced(kind: str, arguments: str, field: str, limit: int = MAX_POINTS) -> tuple[list, str]:
     """linspace/logspace/geomspace(a, b, n) -> (values, kind); whole numbers stay whole
-    when a and b are (linspace(10, 60, 6) gives mode counts)."""
+    when a and b are (linspace(10, 60, 6) gives mode counts). n above `limit` (the points
+    the grid has left) is refused from the count, before any value is built."""
     import numpy as np
     parts = arguments.split(",")
     if len(parts) != 3:
@@ -72,6 +73,9 @@ def spaced(kind: str, arguments: str, field: str) -> tuple[list, str]:
     n = toml_value(parts[2])
     if isinstance(n, bool) or not isinstance(n, int) or n < 1:
         raise SceneError(field, f"{kind}'s n must be a whole number ≥ 1, got {parts[2].strip()!r}")
+    if n > limit:
+        raise SceneError(field, f"{kind}'s n = {n} would make the grid more than {MAX_POINTS} "
+                         "points; give a smaller n or vary fewer values")
     if kind == "geomspace" and (a == 0 or b == 0 or (a < 0) != (b < 0)):
         raise SceneError(field, f"geomspace needs bounds of one sign, not zero; got {a}, {b}")
     values = [float(v) for v in getattr(np, kind)(a, b, n)]
@@ -81,11 +85,12 @@ def spaced(kind: str, arguments: str, field: str) -> tuple[list, str]:
     return values, kind
 
 
-def value_list(spec: str, field: str) -> tuple[list, str]:
-    """The values of one `--vary PATH=SPEC` of a grid, and how they were given."""
+def value_list(spec: str, field: str, limit: int = MAX_POINTS) -> tuple[list, str]:
+    """The values of one `--vary PATH=SPEC` of a grid, and how they were given; a spacing
+    of more than `limit` values is refused before it is built."""
     match = _SPACING.match(spec)
     if match:
-        return spaced(match.group(1), match.group(2), field)
+        return spaced(match.group(1), match.group(2), field, limit)
     if _range(spec) is not None:
         raise SceneError(field, f"{spec!r} is a range: ranges a:b need --sample N "
                          "(a Latin-hypercube sample); for a grid give a list or linspace(a,b,n)")
@@ -162,7 +167,8 @@ def grid_plan(vary: dict) -> Plan:
     values, spacing = [], []
     for path, given in vary.items():
         field = f"--vary {path}"
-        vals, how = value_list(given, field) if isinstance(given, str) else (_listed(given, field), "list")
+        limit = MAX_POINTS // math.prod(len(v) for v in values)      # points left for this path
+        vals, how = value_list(given, field, limit) if isinstance(given, str) else (_listed(given, field), "list")
         texts = [repr(v) for v in vals]
         if len(set(texts)) < len(texts):
             twice = next(t for t in texts if texts.count(t) > 1)

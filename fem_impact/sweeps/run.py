@@ -9,12 +9,14 @@ the first results (and a Ctrl-C) still come within a second or so.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
 from fem_impact.errors import SceneError
+from fem_impact.fields import clip
 from fem_impact.sweeps import store
 from fem_impact.sweeps.backends import open_backend
 from fem_impact.sweeps.progress import reporter
@@ -62,6 +64,24 @@ def base_scene(scene, overrides) -> BaseScene:
     table = apply_overrides(table, list(overrides))
     scene_from_table(table, source, name)
     return BaseScene(table, source, name)
+
+
+def check_out_folder(folder: Path, field: str = "out"):
+    """Refuse up front a store folder that cannot be written: an existing file, a path
+    through a file, or a folder (or its nearest existing parent, where it would be made)
+    that this process may not write to (read-only, or a read-only file system)."""
+    shown = clip(str(folder))
+    if folder.exists() and not folder.is_dir():
+        raise SceneError(field, f"{shown} is a file, not a folder; give a folder for the "
+                         "sweep's store (it is created if missing)")
+    if folder.is_symlink() and not folder.exists():
+        raise SceneError(field, f"{shown} is a link to nothing; give a folder")
+    existing = next(p for p in (folder, *folder.absolute().parents) if p.exists())
+    if not existing.is_dir():
+        raise SceneError(field, f"{shown} cannot be made: {clip(str(existing))} is a file")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        where = "is" if existing == folder else f"would be made in {clip(str(existing))}, which is"
+        raise SceneError(field, f"{shown} {where} not writable; give a folder you can write to")
 
 
 def check_points(base: BaseScene, plan):
@@ -224,12 +244,15 @@ def _compile_for(points, progress) -> bool:
 
 
 def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
-              progress="quiet", retry_errors=False, fresh=False) -> Outcome:
-    """Compute `plan` (grid.Plan) on `scene`; see fem_impact.sweep (sweeps.api)."""
+              progress="quiet", retry_errors=False, fresh=False, out_option="out") -> Outcome:
+    """Compute `plan` (grid.Plan) on `scene`; see fem_impact.sweep (sweeps.api).
+    out_option: how messages name `out` (the CLI's "--out")."""
     base = base_scene(scene, overrides)
     check_points(base, plan)
     paths, n = plan.paths, len(plan.points)
     folder = None if out is None else Path(out)
+    if folder is not None:
+        check_out_folder(folder, out_option)
     meta = None if folder is None else manifest(scene, base, plan, overrides)
     stored = {} if folder is None else _stored_rows(folder, meta, paths, fresh)
     keys = [tuple(cell(v) for v in values) for values in plan.points]
@@ -241,7 +264,11 @@ def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
     finished = False
     try:
         if folder is not None:
-            _prepare_folder(folder, meta, fresh)    # only once the sweep can run
+            try:
+                _prepare_folder(folder, meta, fresh)    # only once the sweep can run
+            except OSError as exc:                      # what check_out_folder cannot foresee
+                raise SceneError(out_option, f"cannot write the store in {clip(str(folder))}: "
+                                 f"{exc.strerror or exc}; give a folder you can write to") from None
         finished = _store_batches(base, plan, todo, backend, folder, done, reporter(progress), compiled)
     finally:
         if backend is not None:

@@ -20,6 +20,10 @@ from fem_impact.errors import SceneError
 MAX_MODES = 2000          # beyond this the dense modal matrices alone take gigabytes
 MAX_ELEMENTS = 200_000
 MAX_SHOWN = 80            # characters of a user's value echoed in a message
+# CPU seconds an FE mode set may be estimated to take (modal.fe.estimated_seconds): the
+# analytic families give the same modes in milliseconds, so FE twins are a cross-check,
+# which tens to hundreds of modes serve; ~700 modes on the default mesh take this long
+FE_SECONDS_MAX = 120.0
 
 LENGTH_RANGE = (1e-6, 1e4)            # m: a MEMS beam to a 10 km tether
 RADIUS_RANGE = (1e-6, 1e2)            # m: contact radii, an asperity to 100 m
@@ -31,12 +35,19 @@ SECOND_MOMENT_RANGE = (1e-26, 1e3)    # m⁴: the same sections' b⁴/12, with m
 INERTIA_RANGE = (1e-30, 1e14)         # kg·m²: MASS_RANGE times radii of gyration
 SPEED_RANGE = (1e-6, 1e3)             # m/s: nonzero speeds of an elastic impact
 ANGULAR_SPEED_MAX = 1e5               # rad/s: beyond ultracentrifuges (~1.5e4)
+ANGLE_MAX = 4 * math.pi               # rad: one turn either way of [-π, π] or [0, 2π]
 GRAVITY_MAX = 1e4                     # m/s², 1000 g
 QUASI_STATIC_FRACTION = 0.1           # impact speed / wave speed √(E/ρ), at most
 # K_h = (4/3)E*√R (fem_impact.contact.hertz_stiffness) over MODULUS_RANGE and RADIUS_RANGE
 # is 0.67..1.8e14 N/m^1.5 (two 1 kPa bodies on 1 µm .. 10 TPa on a rigid flat at 100 m);
 # tests/unit/test_bad_input.py checks that this range covers it.
 STIFFNESS_RANGE = (0.5, 2e14)
+# p_y / E* of a Thornton contact. p_y ≈ 1.6 σ_y, and yield strains σ_y/E of solids run from
+# ~1e-4 (annealed pure metals: lead, aluminium, copper) to a few 1e-2 (polymers), so real
+# ratios lie in ~1e-4..1e-1; 1e-6 leaves two decades. Below it the contact flows with
+# almost no force (the striker sinks in) and the unloading radius R_p = 4E*a*³/(3F*)
+# overflows. Above 1 no solid yields (the contact radius at yield would exceed R).
+YIELD_RATIO_RANGE = (1e-6, 1.0)
 
 _SHOWN = reprlib.Repr()
 _SHOWN.maxstring = _SHOWN.maxother = 60
@@ -178,6 +189,24 @@ def moment_of_inertia(value, path, *, allow_zero=False):
                     "of gyration of up to 10 km; check the unit (kg·m²)")
 
 
+def yield_pressure(value, path, modulus):
+    """Thornton's limiting contact pressure p_y (Pa), given the effective modulus E* (Pa):
+    p_y / E* within YIELD_RATIO_RANGE (exclusive of 1)."""
+    p_y = number(value, path)
+    if not p_y > 0:
+        raise SceneError(path, f"must be a positive pressure (Pa), got {p_y}")
+    low, high = YIELD_RATIO_RANGE
+    if not p_y < high * modulus:
+        raise SceneError(path, f"{p_y:g} Pa is not below the effective modulus E* = {modulus:g} Pa: "
+                         "no solid yields there (the Hertz contact radius at yield would exceed "
+                         "the sphere's radius)")
+    if p_y < low * modulus:
+        raise SceneError(path, f"{p_y:g} Pa is below {low:g} E* = {low * modulus:.3g} Pa: real solids "
+                         "yield at p_y ≈ 1.6 σ_y ≥ 1e-4 E* (annealed lead or aluminium); "
+                         "check the unit (pascals, e.g. steel ~1.6e9)")
+    return p_y
+
+
 def damping_ratio(value, path):
     """Modal damping ratio ζ: 0 ≤ ζ < 1."""
     value = number(value, path, nonnegative=True)
@@ -216,6 +245,20 @@ def angular_speed(value, path):
         raise SceneError(path, f"|{value:g}| rad/s is above {ANGULAR_SPEED_MAX:g} rad/s, "
                          "beyond any spinning machine (ultracentrifuges: ~1.5e4 rad/s); "
                          "check the unit (rad/s)")
+    return value
+
+
+def angle(value, path):
+    """A body's initial frame angle θ (rad), |θ| ≤ ANGLE_MAX. Every orientation lies in
+    [−π, π] and in [0, 2π]; beyond another turn a value is a unit slip (degrees: most angles
+    in degrees exceed 4π), and a large |θ| would also loosen the round-off checks scaled
+    by the coordinates (the overlap test at t = 0) and cost cos θ its digits."""
+    value = number(value, path)
+    if abs(value) > ANGLE_MAX:
+        degrees = f" ({value:g}° is {math.radians(value):.4g} rad)" if abs(value) <= 360 else ""
+        raise SceneError(path, f"|{value:g}| rad is beyond 4π = {ANGLE_MAX:.4g} rad: an orientation "
+                         "needs no more than a turn (give θ in [-π, π] or [0, 2π]); check the "
+                         f"unit: radians{degrees}")
     return value
 
 

@@ -186,7 +186,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
                 "end_reason": traj.end_reason,
                 "end_time_s": float(traj.times[-1])},
         wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
-        warnings=result_warnings(system, form, y_after, energy_error),
+        warnings=result_warnings(system, form, y_after, energy_error, contacts),
         ledger=loss_ledger(system, form, traj, y_after, separations[-1][0] if separations else None,
                            energies[0]),
     )

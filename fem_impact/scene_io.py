@@ -106,13 +106,34 @@ def _modes(t, path) -> ModeSpec:
     )
     if spec.source == "analytic" and (spec.element or spec.elements or spec.mesh or spec.mass):
         raise SceneError(path, 'element, elements, mesh and mass apply to source = "fe" only')
+    if spec.source == "fe":
+        _check_fe_cost(spec, path)
     return spec
+
+
+def _check_fe_cost(spec: ModeSpec, path):
+    """Refuse, before any assembly, FE modes estimated to take more than FE_SECONDS_MAX."""
+    from fem_impact.modal.fe import estimated_seconds
+    try:
+        seconds = estimated_seconds(spec.family, spec.count, spec.element, spec.elements, spec.mesh)
+    except ValueError:                     # a bad element: building the modes names it
+        return
+    if seconds > f.FE_SECONDS_MAX:
+        raise SceneError(f"{path}.count", f"FE modes of {spec.family!r}, count = {spec.count}"
+                         f"{'' if spec.elements is None else f' on {spec.elements} elements'}, "
+                         f"would take about {_duration(seconds)} to compute (more than "
+                         f"{f.FE_SECONDS_MAX:g} s; the cost grows as DOFs × count²): use "
+                         'source = "analytic" (the same family, in milliseconds) or fewer modes')
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 600 else f"{seconds / 60:.0f} min"
 
 
 def _motion(t, path):
     return dict(
         position=f.vector2(t.get("position", [0.0, 0.0]), f"{path}.position"),
-        angle=f.number(t.get("angle", 0.0), f"{path}.angle"),
+        angle=f.angle(t.get("angle", 0.0), f"{path}.angle"),
         velocity=f.vector2(t.get("velocity", [0.0, 0.0]), f"{path}.velocity"),
         angular_velocity=f.angular_speed(t.get("angular_velocity", 0.0), f"{path}.angular_velocity"),
         held=f.held_coordinates(t.get("held", []), f"{path}.held"),

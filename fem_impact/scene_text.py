@@ -3,6 +3,12 @@
 Everything that can go wrong before validation (a missing or unreadable file, bytes that
 are not UTF-8, TOML that is invalid or nested too deeply, a malformed --set) raises a
 SceneError naming the field ("scene" or "--set ...") with a bounded echo of the value.
+
+Sizes are capped before parsing: a scene is a few tables of numbers and short lists (the
+built-ins are about 1 kB; meshes are files of their own), so a scene file of more than
+MAX_SCENE_BYTES or a --set of more than MAX_OVERRIDE_CHARS is a mistake (a data file
+given as the scene, an array pasted in), and parsing it would take seconds to minutes
+only to refuse it.
 """
 
 from __future__ import annotations
@@ -19,6 +25,9 @@ else:  # pragma: no cover
 
 from fem_impact import fields as f
 from fem_impact.errors import SceneError
+
+MAX_SCENE_BYTES = 1_000_000       # 1000 times the largest built-in scene
+MAX_OVERRIDE_CHARS = 100_000      # one PATH=VALUE; a shell argument holds at most 128 kB
 
 
 def builtin_scenes() -> dict:
@@ -48,9 +57,15 @@ def read_scene_table(name_or_path) -> tuple[dict, str]:
                              f"name ({', '.join(builtin_scenes())}) or a .toml file")
         source = f.clip(str(path))
         try:
-            data = path.read_bytes()
+            with path.open("rb") as file:        # at most one byte past the cap is read
+                data = file.read(MAX_SCENE_BYTES + 1)
         except OSError as exc:
             raise SceneError("scene", f"cannot read {source}: {exc.strerror}") from None
+        if len(data) > MAX_SCENE_BYTES:
+            raise SceneError("scene", f"{source} is larger than {MAX_SCENE_BYTES // 1000} kB: a "
+                             "scene is a few tables of numbers and short lists (the built-ins "
+                             "are about 1 kB); is this the scene file? Meshes go in a file of "
+                             "their own (modes.mesh)")
     else:
         item = resources.files("fem_impact.scenes") / f"{name_or_path}.toml"
         if not item.is_file():
@@ -85,6 +100,9 @@ def parse_override(assignment: str) -> tuple[str, object]:
         raise SceneError("--set", f"expected PATH=VALUE, got {f.shown(assignment)}")
     path, raw = (s.strip() for s in assignment.split("=", 1))
     check_path(path)
+    if len(assignment) > MAX_OVERRIDE_CHARS:
+        raise SceneError(f"--set {f.clip(path)}", f"has {len(assignment)} characters, more than "
+                         f"{MAX_OVERRIDE_CHARS}: scene values are numbers, short lists and tables")
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
     except RecursionError:

@@ -9,6 +9,8 @@
   the contact (the family's wavenumbers extrapolated to a period of t_H/4).
 * **Energy balance.** An energy error above 100 × rtol means the integration did not meet
   its tolerance (docs/kernel.md §3 states what the methods reach); e is then suspect too.
+* **The contact model's own limits** (fem_impact.validity): a peak indentation that is not
+  small against the contact's dimensions, a viscous law's target e far from 1.
 
 On the built-in scenes at 30 modes t_H is 6.5 (axial-free) to 215 (transverse-rigid) times
 the highest period and the top tenth holds ≤ 3e-5 of the vibration energy, so they carry no
@@ -24,6 +26,7 @@ import numpy as np
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.diagnostics import modal_rows
+from fem_impact.validity import indentation_warnings, target_restitution_warnings
 
 PERIODS_PER_CONTACT = 4.0
 TOP_SHARE = 0.01
@@ -33,8 +36,9 @@ OFFSETS = {"bar-free-free": 0.0, "bar-clamped-free": -0.5, "beam-cantilever": -0
            "beam-free-free": 0.5, "beam-pinned-free": 0.25}
 
 
-def result_warnings(system, form, y_after, energy_error) -> tuple:
-    """The reasons to distrust a run (empty when there are none)."""
+def result_warnings(system, form, y_after, energy_error, contacts=None) -> tuple:
+    """The reasons to distrust a run (empty when there are none); `contacts` are the
+    result's per-contact summaries (their peak indentations are checked)."""
     out = []
     needed = modes_needed(system, form.duration)
     shortfall = {name: n for name, (have, n) in needed.items() if n > have}
@@ -57,6 +61,8 @@ def result_warnings(system, form, y_after, energy_error) -> tuple:
         out.append(f"energy error {energy_error:.2g} exceeds {ENERGY_TOLERANCE_FACTOR:g} × rtol = "
                    f"{limit:.2g}: the integration missed its tolerance, so e is suspect too; "
                    "lower solver.rtol")
+    out += indentation_warnings(system.scene, contacts or {})
+    out += target_restitution_warnings(system, form)
     return tuple(out)
 
 

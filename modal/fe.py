@@ -57,12 +57,33 @@ from fem_impact.modal.modeset import Invariants, ModeSet, family_kind, gauss_rul
 
 ELEMENTS_PER_MODE = 24
 MIN_ELEMENTS = 64
+# CPU seconds of `fe_solution` (one BLAS thread, this project's 2-core machine), default
+# meshes: bar-free-free 60/120/240/480 modes 0.17/0.73/4.5/36 s, beam-cantilever 60/120/240
+# 0.13/0.67/4.9 s: the sparse eigen-solve and the dense Rayleigh–Ritz step grow as
+# DOFs·k² (ARPACK's basis of ~2k vectors of length DOFs, k = count + rigid modes); and
+# 10 modes on 200 000 P2 elements 7.9 s, assembly growing as the elements.
+SECONDS_PER_DOF_MODE2 = 6.8e-9
+SECONDS_PER_ELEMENT = 4e-5
 
 
 def default_elements(element: str, count: int) -> int:
     """Default number of uniform elements for `count` modes (see module docstring); the
     same for every element type."""
     return max(MIN_ELEMENTS, ELEMENTS_PER_MODE * int(count))
+
+
+def estimated_seconds(family: str, count: int, element=None, elements=None, mesh=None) -> float:
+    """CPU seconds `fe_solution` will take, from the counts alone (calibration above;
+    within a factor ~1.3 of the measured times from 120 modes up). With a mesh file the
+    element count is unknown until it is read: the estimate then counts the fewest DOFs
+    that support `count` modes, a lower bound."""
+    name = normalise_element(element, family)
+    k = _check_count(count) + rigid_count(family)
+    if mesh is not None:
+        return SECONDS_PER_DOF_MODE2 * k ** 3
+    ne = default_elements(name, count) if elements is None else int(elements)
+    dofs = ne * (2 if name == "hermite" else element_degree(name))
+    return SECONDS_PER_ELEMENT * ne + SECONDS_PER_DOF_MODE2 * dofs * k * k
 
 
 @dataclass(frozen=True)

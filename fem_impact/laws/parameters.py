@@ -67,14 +67,7 @@ def _yield_pressure(t, path, modulus):
         raise SceneError(f"{path}.yield_pressure", "law = 'thornton' needs the limiting "
                          "contact pressure p_y (Pa), about 1.6 times the yield stress of the "
                          "softer side")
-    p_y = f.number(t["yield_pressure"], f"{path}.yield_pressure")
-    if not p_y > 0:
-        raise SceneError(f"{path}.yield_pressure", f"must be a positive pressure (Pa), got {p_y}")
-    if not p_y < modulus:
-        raise SceneError(f"{path}.yield_pressure", f"{p_y:g} Pa is not below the effective "
-                         f"modulus E* = {modulus:g} Pa: no solid yields there (the Hertz "
-                         "contact radius at yield would exceed the sphere's radius)")
-    return p_y
+    return f.yield_pressure(t["yield_pressure"], f"{path}.yield_pressure", modulus)
 
 
 def law_parameters(contact, impact_velocity=None):

@@ -14,9 +14,9 @@
   D = 3(1 − e)/(2v⁻) and Lankarani & Nikravesh's D = 3(1 − e²)/(4v⁻) are first order in
   1 − e (fem_impact.laws.viscous). The law's exact e for a rigid mass with that D
   (`viscous.exact_restitution`, which depends on e alone) differs from the target by more
-  than TARGET_TOLERANCE = 0.01 below e ≈ 0.90 (Hunt–Crossley: 0.9090 for 0.90) and
-  e ≈ 0.92 (Lankarani–Nikravesh: 0.9132 for 0.90); the target is then a warning that says
-  which e that D really gives. A target of 1e-300 gives 0.49 and 0.66.
+  than TARGET_TOLERANCE = 0.01 below e = 0.894 (Hunt–Crossley) and e = 0.914
+  (Lankarani–Nikravesh; at e = 0.8 they give 0.833 and 0.847); the target is then a warning
+  that says which e that D really gives. A target of 1e-300 gives 0.49 and 0.66.
 """
 
 from __future__ import annotations

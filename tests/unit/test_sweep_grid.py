@@ -85,3 +85,23 @@ def test_set_takes_a_vector_element_by_index():
     assert scene.bodies["striker"].velocity == (1.25, 0.0)
     with pytest.raises(SceneError, match="index from 0 to 1"):
         fem_impact.load_scene("axial-free", ["bodies.striker.velocity.2=1.0"])
+
+
+def test_a_spacing_beyond_the_point_cap_is_refused_from_its_count(monkeypatch):
+    """linspace(1,2,1000000000) built 8 GB of values before the 10⁷-point cap was checked;
+    a second path gets only the points the first leaves (10⁴ × 10⁴ > 10⁷)."""
+    made = []
+    real = np.linspace
+
+    def counted(a, b, n):
+        made.append(n)
+        assert n <= 10_000_000, "built before the cap was checked"
+        return real(a, b, n)
+    monkeypatch.setattr(np, "linspace", counted)
+    with pytest.raises(SceneError, match=r"n = 1000000000 would make the grid more than 10000000 "
+                                         r"points") as info:
+        value_list("linspace(1,2,1000000000)", "--vary x")
+    assert info.value.field == "--vary x"
+    with pytest.raises(SceneError) as info:
+        grid_plan({"x": "linspace(1,2,10000)", "y": "linspace(1,2,10000)"})
+    assert info.value.field == "--vary y" and made == [10_000]

@@ -173,24 +173,47 @@ def _handshake(scheduler):
 
 def _connect(Client, scheduler):
     """A Client on `scheduler`, or SceneError("--scheduler") saying why not: nothing
-    listens there, or something does that is not a Dask scheduler."""
-    try:
-        _handshake(scheduler)
-        return Client(scheduler, timeout=CONNECT_S)
-    except TimeoutError:                   # connected, but no handshake came back
-        why = (f"something accepts connections at {scheduler!r} but sent no Dask handshake "
-               f"within {CONNECT_S + HANDSHAKE_S:g} s: it is not a Dask scheduler (or one too busy to answer)")
-    except OSError as exc:                 # refused, unreachable, reset, or a timed-out connect
-        why = f"cannot reach a Dask scheduler at {scheduler!r} ({exc})"
-    except ValueError as exc:              # e.g. an unknown protocol in the address
-        why = f"{scheduler!r} is not a Dask scheduler address ({exc})"
-    except (Exception, MemoryError) as exc:  # noqa: B014 - an answer Dask cannot parse
-        # a server that speaks another protocol: its first bytes read as a frame length
-        # of exabytes (MemoryError) or as a message of the wrong shape (AssertionError ...)
-        why = (f"something answers at {scheduler!r} but it is not a Dask scheduler (its "
-               f"reply could not be read as Dask's protocol: {type(exc).__name__})")
+    listens there, or something does that is not a Dask scheduler. Plain TCP addresses
+    are probed first (`_handshake`); TLS and the others need the security settings that
+    only the Client applies."""
+    why = _not_a_scheduler(scheduler) if "://" not in scheduler or scheduler.startswith("tcp://") else None
+    if why is None:
+        try:
+            return Client(scheduler, timeout=CONNECT_S)
+        except (OSError, TimeoutError) as exc:
+            why = f"cannot reach a Dask scheduler at {scheduler!r} ({exc})"
+        except ValueError as exc:          # e.g. an unknown protocol in the address
+            why = f"{scheduler!r} is not a Dask scheduler address ({exc})"
+        except ImportError as exc:         # Dask's word for a scheduler of other versions
+            why = f"the Dask scheduler at {scheduler!r} refused this client ({exc})"
+        except Exception as exc:           # a handshake, then replies of the wrong shape
+            why = _garbled(scheduler, exc)
     raise SceneError("--scheduler", f"{why}; give a Dask scheduler's address, e.g. "
                      "tcp://10.0.0.5:8786 (`dask scheduler` prints it), or 'local'")
+
+
+def _not_a_scheduler(scheduler):
+    """Why `scheduler` is no Dask scheduler, from Dask's own handshake; None if it is one."""
+    try:
+        _handshake(scheduler)
+    except TimeoutError:                   # connected, but no handshake came back
+        return (f"something accepts connections at {scheduler!r} but sent no Dask handshake "
+                f"within {CONNECT_S + HANDSHAKE_S:g} s: it is not a Dask scheduler (or one too "
+                "busy to answer)")
+    except OSError as exc:                 # refused, unreachable, reset, or a timed-out connect
+        return f"cannot reach a Dask scheduler at {scheduler!r} ({exc})"
+    except ValueError as exc:              # a malformed address
+        return f"{scheduler!r} is not a Dask scheduler address ({exc})"
+    except Exception as exc:               # an answer Dask cannot parse
+        return _garbled(scheduler, exc)
+    return None
+
+
+def _garbled(scheduler, exc):
+    # a server that speaks another protocol: its first bytes read as a frame length of
+    # exabytes (MemoryError), or as messages of the wrong shape (AssertionError: an echo)
+    return (f"something answers at {scheduler!r} but it is not a Dask scheduler (its "
+            f"replies could not be read as Dask's protocol: {type(exc).__name__})")
 
 
 def open_backend(jobs, scheduler, points) -> Backend:

@@ -36,13 +36,14 @@ def _error(scene, overrides):
 # --- messages that name the real cause ---------------------------------------------------
 
 class _PlainServer:
-    """A TCP server on 127.0.0.1 that is not a Dask scheduler: it answers whatever it
-    reads with an HTTP error (`reply`), or accepts and stays silent."""
+    """A TCP server on 127.0.0.1 that is not a Dask scheduler: it answers what it reads
+    with an HTTP error ("http"), echoes it ("echo": Dask's handshake comes back intact,
+    then the wrong messages), or accepts and stays silent ("silent")."""
 
-    def __init__(self, reply: bool):
+    def __init__(self, mode: str):
         self.sock = socket.create_server(("127.0.0.1", 0))
         self.port = self.sock.getsockname()[1]
-        self.reply, self.open = reply, []
+        self.mode, self.open = mode, []
         threading.Thread(target=self._serve, daemon=True).start()
 
     def _serve(self):
@@ -52,9 +53,16 @@ class _PlainServer:
             except OSError:                 # closed
                 return
             self.open.append(conn)
-            if self.reply:
-                conn.recv(65536)
-                conn.sendall(b"HTTP/1.0 400 Bad Request\r\nContent-Length: 0\r\n\r\n")
+            if self.mode != "silent":
+                threading.Thread(target=self._answer, args=(conn,), daemon=True).start()
+
+    def _answer(self, conn):
+        try:
+            while data := conn.recv(65536):
+                conn.sendall(data if self.mode == "echo" else
+                             b"HTTP/1.0 400 Bad Request\r\nContent-Length: 0\r\n\r\n")
+        except OSError:
+            pass
 
     def close(self):
         for conn in self.open:
@@ -63,14 +71,15 @@ class _PlainServer:
 
 
 @pytest.mark.timeout(30)
-@pytest.mark.parametrize("reply, words", [
-    (True, "something answers at .* but it is not a Dask scheduler"),   # was: out of memory
-    (False, "sent no Dask handshake within 1 s: it is not a Dask scheduler"),  # was: a hang
+@pytest.mark.parametrize("mode, words", [
+    ("http", "something answers at .* but it is not a Dask scheduler .*MemoryError"),  # was: out of memory
+    ("echo", "something answers at .* but it is not a Dask scheduler .*AssertionError"),  # was: a traceback
+    ("silent", "sent no Dask handshake within 1 s: it is not a Dask scheduler"),  # was: a hang
 ])
-def test_a_tcp_server_that_is_not_dask_is_named_so(tmp_path, capsys, monkeypatch, reply, words):
+def test_a_tcp_server_that_is_not_dask_is_named_so(tmp_path, capsys, monkeypatch, mode, words):
     monkeypatch.setattr(backends, "CONNECT_S", 0.5)
     monkeypatch.setattr(backends, "HANDSHAKE_S", 0.5, raising=False)
-    server = _PlainServer(reply)
+    server = _PlainServer(mode)
     try:
         code = main(SWEEP + ["--scheduler", f"tcp://127.0.0.1:{server.port}", "--out", str(tmp_path / "s")])
     finally:

@@ -62,7 +62,7 @@ def result_warnings(system, form, y_after, energy_error, contacts=None) -> tuple
                    f"{limit:.2g}: the integration missed its tolerance, so e is suspect too; "
                    "lower solver.rtol")
     out += indentation_warnings(system.scene, contacts or {})
-    out += target_restitution_warnings(system, form)
+    out += target_restitution_warnings(system.scene)
     return tuple(out)
 
 

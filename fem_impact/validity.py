@@ -13,7 +13,7 @@
 * **A viscous law's target restitution must be near 1.** Hunt & Crossley's
   D = 3(1 − e)/(2v⁻) and Lankarani & Nikravesh's D = 3(1 − e²)/(4v⁻) are first order in
   1 − e (fem_impact.laws.viscous). The law's exact e for a rigid mass with that D
-  (`viscous.exact_restitution`, which depends on e alone) differs from the target by more
+  (`laws.parameters.relation_error`, which depends on e alone) differs from the target by more
   than TARGET_TOLERANCE = 0.01 below e = 0.894 (Hunt–Crossley) and e = 0.914
   (Lankarani–Nikravesh; at e = 0.8 they give 0.833 and 0.847); the target is then a warning
   that says which e that D really gives. A target of 1e-300 gives 0.49 and 0.66.
@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import math
 
-from fem_impact.laws import HUNT_CROSSLEY, LANKARANI_NIKRAVESH, viscous
-from fem_impact.laws.dispatch import P_DAMPING, P_IMPACT_VELOCITY, P_RESTITUTION
+from fem_impact.laws import HUNT_CROSSLEY, LANKARANI_NIKRAVESH, LAW_CODES
+from fem_impact.laws.parameters import relation_error
 from fem_impact.scene import FlexibleBody
 
 INDENTATION_FRACTION = 0.01
@@ -69,18 +69,18 @@ def indentation_warnings(scene, summaries: dict) -> list:
     return out
 
 
-def target_restitution_warnings(system, form) -> list:
+def target_restitution_warnings(scene) -> list:
     """A warning per viscous contact whose target e lies outside its relation's validity."""
     out = []
-    for k, contact in enumerate(system.contacts):
-        law, params = int(form.law[k]), form.law_params[k]
-        target = params[P_RESTITUTION]
-        if law not in _RELATIONS or math.isnan(target):
+    for contact in scene.contacts.values():
+        law = LAW_CODES[contact.law]
+        if law not in _RELATIONS or contact.restitution is None:
             continue
-        exact = viscous.exact_restitution(params[P_DAMPING] * params[P_IMPACT_VELOCITY])
-        if abs(exact - target) > TARGET_TOLERANCE:
+        target = contact.restitution
+        error = relation_error(law, target)
+        if abs(error) > TARGET_TOLERANCE:
             out.append(f"contacts.{contact.name}.restitution = {target:.3g} is outside the validity of "
                        f"{_RELATIONS[law]}, first order in 1 − e: for a rigid mass this D gives "
-                       f"e = {exact:.3g}; give a target near 1 (within {TARGET_TOLERANCE:g} above "
+                       f"e = {target + error:.3g}; give a target near 1 (within {TARGET_TOLERANCE:g} above "
                        "e ≈ 0.9) or the damping D itself")
     return out

@@ -134,16 +134,11 @@ def thornton_sweep(params, mass, ratios, rtol=1e-13) -> list:
 
 
 def viscous_relation_error(law, restitution) -> float:
-    """e the law really gives minus the target e its published relation was built for.
+    """e the law really gives minus the target e its published relation was built for
+    (`fem_impact.laws.parameters.relation_error`); independent of K, m and v."""
+    from fem_impact.laws.parameters import relation_error
 
-    D v⁻ from the relation (Hunt–Crossley or Lankarani–Nikravesh), then the exact e(D v⁻);
-    independent of K, m and v.
-    """
-    from fem_impact.laws import viscous
-
-    build = {laws.HUNT_CROSSLEY: viscous.hunt_crossley_damping,
-             laws.LANKARANI_NIKRAVESH: viscous.lankarani_nikravesh_damping}[law]
-    return viscous.exact_restitution(build(restitution, 1.0)) - restitution
+    return relation_error(law, restitution)
 
 
 def restitution_curve(law, params, mass, velocities, rtol=1e-13) -> list:

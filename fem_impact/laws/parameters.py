@@ -128,6 +128,15 @@ def rigid_restitution(law, params, mass, velocity):
     return viscous.exact_restitution(params[P_DAMPING] * velocity)
 
 
+def relation_error(law, restitution) -> float:
+    """e a viscous law really gives minus the target e its published relation built D for.
+
+    D v⁻ from the relation (Hunt–Crossley or Lankarani–Nikravesh), then the law's exact
+    e(D v⁻) for a rigid mass (`viscous.exact_restitution`); independent of K, m and v⁻.
+    """
+    return viscous.exact_restitution(_DAMPING_FROM_E[law](restitution, 1.0)) - restitution
+
+
 def yield_velocity(law, params, mass):
     """Thornton's v_y (m/s) for a rigid (effective) mass m (kg); inf for laws without yield."""
     return thornton.yield_velocity(params, mass) if law == THORNTON else math.inf

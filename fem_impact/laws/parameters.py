@@ -67,14 +67,7 @@ def _yield_pressure(t, path, modulus):
         raise SceneError(f"{path}.yield_pressure", "law = 'thornton' needs the limiting "
                          "contact pressure p_y (Pa), about 1.6 times the yield stress of the "
                          "softer side")
-    p_y = f.number(t["yield_pressure"], f"{path}.yield_pressure")
-    if not p_y > 0:
-        raise SceneError(f"{path}.yield_pressure", f"must be a positive pressure (Pa), got {p_y}")
-    if not p_y < modulus:
-        raise SceneError(f"{path}.yield_pressure", f"{p_y:g} Pa is not below the effective "
-                         f"modulus E* = {modulus:g} Pa: no solid yields there (the Hertz "
-                         "contact radius at yield would exceed the sphere's radius)")
-    return p_y
+    return f.yield_pressure(t["yield_pressure"], f"{path}.yield_pressure", modulus)
 
 
 def law_parameters(contact, impact_velocity=None):
@@ -133,6 +126,15 @@ def rigid_restitution(law, params, mass, velocity):
     if law == THORNTON:
         return thornton.closed_form_restitution(velocity / thornton.yield_velocity(params, mass))
     return viscous.exact_restitution(params[P_DAMPING] * velocity)
+
+
+def relation_error(law, restitution) -> float:
+    """e a viscous law really gives minus the target e its published relation built D for.
+
+    D v⁻ from the relation (Hunt–Crossley or Lankarani–Nikravesh), then the law's exact
+    e(D v⁻) for a rigid mass (`viscous.exact_restitution`); independent of K, m and v⁻.
+    """
+    return viscous.exact_restitution(_DAMPING_FROM_E[law](restitution, 1.0)) - restitution
 
 
 def yield_velocity(law, params, mass):

@@ -63,7 +63,11 @@ def locked(folder):
         yield
         return
     created = not folder.exists()
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:                    # what the up-front checks cannot foresee (/proc)
+        raise SceneError("--out", f"cannot write the store in {str(folder)!r}: "
+                         f"{exc.strerror or exc}; give a folder you can write to") from None
     fd = _acquire(folder)
     try:
         os.ftruncate(fd, 0)

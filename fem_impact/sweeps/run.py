@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fem_impact.errors import SceneError
+from fem_impact.fields import clip
 from fem_impact.sweeps import store
 from fem_impact.sweeps.backends import open_backend
 from fem_impact.sweeps.lock import locked
@@ -242,18 +243,19 @@ def _is_linear(base) -> bool:
 
 
 def run_sweep(scene, plan, *, overrides=(), out=None, jobs=None, scheduler=None,
-              progress="quiet", retry_errors=False, fresh=False) -> Outcome:
-    """Compute `plan` (grid.Plan) on `scene`; see fem_impact.sweep (sweeps.api)."""
+              progress="quiet", retry_errors=False, fresh=False, out_option="out") -> Outcome:
+    """Compute `plan` (grid.Plan) on `scene`; see fem_impact.sweep (sweeps.api).
+    out_option: how messages name `out` (the CLI's "--out")."""
     base = base_scene(scene, overrides)
     check_points(base, plan)
-    folder = None if out is None else store.check_folder(out)
+    folder = None if out is None else store.check_folder(out, out_option)
     with contextlib.nullcontext() if folder is None else locked(folder):
         return _run(scene, base, plan, overrides, folder, jobs, scheduler, progress,
-                    retry_errors, fresh)
+                    retry_errors, fresh, out_option)
 
 
 def _run(scene, base, plan, overrides, folder, jobs, scheduler, progress, retry_errors,
-         fresh) -> Outcome:
+         fresh, out_option) -> Outcome:
     """run_sweep once the scene is checked and the folder (if any) is locked."""
     paths, n = plan.paths, len(plan.points)
     meta = None if folder is None else manifest(scene, base, plan, overrides)
@@ -262,12 +264,16 @@ def _run(scene, base, plan, overrides, folder, jobs, scheduler, progress, retry_
     done = _reusable(stored, keys, len(paths), retry_errors)
     reused = len(done)
     todo = [(i, plan.points[i]) for i in range(n) if i not in done]
+    if folder is not None:
+        try:
+            _prepare_folder(folder, meta, fresh)        # before compiling or starting workers
+        except OSError as exc:                          # what check_folder cannot foresee
+            raise SceneError(out_option, f"cannot write the store in {clip(str(folder))}: "
+                             f"{exc.strerror or exc}; give a folder you can write to") from None
     compiled = _compile_for(base, len(todo), progress)
     backend = open_backend(jobs, scheduler, len(todo)) if todo else None
     finished = False
     try:
-        if folder is not None:
-            _prepare_folder(folder, meta, fresh)    # only once the sweep can run
         finished = _store_batches(base, plan, todo, backend, folder, done, reporter(progress), compiled)
     finally:
         if backend is not None:

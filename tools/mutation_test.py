@@ -13,14 +13,17 @@ replaced, tested by `python -m pytest -x` run in the copy with PYTHONPATH pointi
 installed checkout). The mutation's hint files run first (a pytest run of their own), so
 a caught mutant stops early.
 At most two mutants run at once (each with one BLAS thread), each within `--timeout`
-seconds (a hang counts as caught: the per-test timeouts of pyproject.toml end it first).
+seconds.
 
-Statuses: caught (a test failed: the first one is named; all of them with
---every-failure, which runs without -x), missed (all tests passed),
-stale (the old text is no longer in the file: update the mutation), ambiguous (it occurs
-more than once), timeout, error (the copy could not be tested). An unmodified copy runs
-first (--no-baseline skips it): if it fails, no mutant's result means anything. Exit code
-0 when every mutation applies and is caught, 1 otherwise.
+Statuses: caught (a test failed on an assertion or an error: the first one is named; all
+of them with --every-failure, which runs without -x), missed (all tests passed),
+timed out (a test ran past its pytest-timeout limit, or the mutant past --timeout, and no
+test failed otherwise: not a catch, since a slow machine times out an unmodified test
+alike; rerun quieter or with a larger limit), stale (the old text is no longer in the
+file: update the mutation), ambiguous (it occurs more than once), error (the copy could
+not be tested). An unmodified copy runs first (--no-baseline skips it): if it fails, no
+mutant's result means anything. Exit code 0 when every mutation applies and is caught,
+1 otherwise.
 """
 
 from __future__ import annotations
@@ -73,14 +76,23 @@ def _preflight(copy: Path, env: dict):
         raise RuntimeError(f"the copy does not import its own packages: {out.stdout} {out.stderr}")
 
 
-def _failures(output: str) -> str:
-    """The failing tests of a pytest summary, comma-separated (or its last line)."""
-    names = re.findall(r"^(?:FAILED|ERROR) (\S+)", output, re.M)
-    if names:
-        return ", ".join(dict.fromkeys(names))
-    match = re.search(r"^(ERROR collecting.*|.*Timeout.*)$", output, re.M)
-    lines = output.strip().splitlines()
-    return match.group(1).strip() if match else (lines[-1][:200] if lines else "")
+TIMEOUT_REASON = re.compile(r"Timeout \(>[\d.]+s\) from pytest-timeout")
+THREAD_TIMEOUT = re.compile(r"^\+{5,} Timeout \+{5,}$", re.M)   # pytest-timeout's thread method
+
+
+def _failures(output: str):
+    """(failed tests, timed-out tests) of a pytest summary, each comma-separated; the
+    summary's last line stands for the failures when no test is named."""
+    failed, timed_out = [], []
+    for name, reason in re.findall(r"^(?:FAILED|ERROR) (\S+)(?: - (.*))?$", output, re.M):
+        (timed_out if TIMEOUT_REASON.search(reason) else failed).append(name)
+    if not failed and not timed_out:
+        if THREAD_TIMEOUT.search(output):
+            return "", "a test (pytest-timeout killed the run)"
+        match = re.search(r"^(ERROR collecting.*)$", output, re.M)
+        lines = output.strip().splitlines()
+        failed = [match.group(1).strip() if match else (lines[-1][:200] if lines else "")]
+    return ", ".join(dict.fromkeys(failed)), ", ".join(dict.fromkeys(timed_out))
 
 
 def run_mutant(mutation, tests, timeout: float, use_hints: bool = True,
@@ -117,15 +129,22 @@ def run_mutant(mutation, tests, timeout: float, use_hints: bool = True,
             if code != 0:
                 break
     record["seconds"] = time.perf_counter() - start
-    if code is None:
-        record.update(status="timeout", test=f"> {timeout:.0f} s")
-    elif code == 0:
-        record["status"] = "missed" if mutation else "passed"
-    elif code in (1, 2):                             # failed, or stopped by a collection error
-        record.update(status="caught" if mutation else "FAILED", test=_failures(output))
-    else:                                            # pytest's internal or usage errors
-        record["test"] = _failures(output)
+    record["status"], record["test"] = outcome(code, output, mutation is not None, timeout)
     return record
+
+
+def outcome(code, output: str, mutant: bool, timeout: float):
+    """(status, test) of a pytest run's exit code (None: killed after `timeout` s) and output."""
+    if code is None:
+        return "timed out", f"> {timeout:.0f} s (--timeout)"
+    if code == 0:
+        return ("missed" if mutant else "passed"), ""
+    failed, timed_out = _failures(output)
+    if code not in (1, 2):                           # pytest's internal or usage errors
+        return "error", ", ".join(x for x in (failed, timed_out) if x)
+    if failed:                                       # failed, or stopped by a collection error
+        return ("caught" if mutant else "FAILED"), failed
+    return "timed out", timed_out                    # only pytest-timeout's limit was hit
 
 
 def _pytest(copy: Path, env: dict, paths, timeout: float, every_failure=False):
@@ -193,7 +212,7 @@ def main(argv=None) -> int:
     print("\n" + _table(records))
     if args.json:
         Path(args.json).write_text(json.dumps(records, indent=1), encoding="utf-8")
-    return 0 if all(r["status"] in ("caught", "timeout") for r in records) else 1
+    return 0 if all(r["status"] == "caught" for r in records) else 1
 
 
 if __name__ == "__main__":

@@ -117,6 +117,22 @@ MUTATIONS = (
              "if not (g_rig - zeros[k] < 0.0 and nu <= 0.0):",
              "modal kernel: 'separated for good' while vibration can still close the gap",
              ("tests/validation/test_recontact.py",)),
+    # ---- the three the suite used to miss (issue 17)
+    Mutation("E* with 1 − ν₂", "fem_impact/contact.py",
+             "(1 - poisson_1**2) / youngs_1 + (1 - poisson_2**2) / youngs_2",
+             "(1 - poisson_1**2) / youngs_1 + (1 - poisson_2) / youngs_2",
+             "effective modulus of two elastic bodies with 1 − ν₂ for 1 − ν₂²",
+             ("tests/unit/test_contact.py",)),
+    Mutation("SciPy modal damping halved", "fem_impact/system.py",
+             "return sum((m.c_diag * self.block(i, qd)[3:]) @ self.block(i, qd)[3:]",
+             "return 0.5 * sum((m.c_diag * self.block(i, qd)[3:]) @ self.block(i, qd)[3:]",
+             "SciPy methods: the dissipated work ∫ Σ c q̇² dt integrated at half its rate",
+             ("tests/validation/test_scipy_ledger.py",)),
+    Mutation("SciPy certificate without its safety factor", "fem_impact/separation.py",
+             "self.threshold[k] = 2.0 * MARGIN * self.bound(k, q, qd) + 1e-12",
+             "self.threshold[k] = self.bound(k, q, qd) + 1e-12",
+             "SciPy methods: 'separated for good' once the gap exceeds B, not 2 × 1.2 B (the "
+             "deviation can swing from +B to −B)", ("tests/validation/test_separation_certificate.py",)),
     # ---- the modal kernel's exact propagation
     Mutation("kernel: damped free motion", "fem_impact/kernel/oscillators.py",
              "decay * (vel * c - (w * w * eta + z * w * vel) * sinc))",

@@ -30,7 +30,7 @@ def main(modes=None, show=True) -> dict:
     m_hat = m_ball * m_rod / (m_ball + m_rod)            # Eq. 13 for two point masses
     out = {
         "e": d["e"],
-        "ball_velocity_after": v_ball, "rod_velocity_after": v_rod,
+        "ball_velocity_before": v0, "ball_velocity_after": v_ball, "rod_velocity_after": v_rod,
         "momentum_before": m_ball * v0, "momentum_after": m_ball * v_ball + m_rod * v_rod,
         "rigid_energy_loss_J": 0.5 * (1.0 - d["e"] ** 2) * m_hat * v0**2,
         "vibration_energy_J": d["energy"]["vibration_kinetic"] + d["energy"]["strain"],

@@ -27,7 +27,11 @@ def test_gallery_lists_every_example():
 def test_own_scene_momentum_and_energy(capsys):
     out = _example("own_scene").main(modes=10)
     assert "e = " in capsys.readouterr().out
-    assert 0.0 < out["e"] < 1.0 and out["impacts"] == 1
+    assert out["impacts"] == 1
+    # e is the separation speed over the approach speed of the rigid-body-equivalent
+    # velocities (paper Eq. 28), to round-off
+    assert out["e"] == pytest.approx((out["rod_velocity_after"] - out["ball_velocity_after"])
+                                     / out["ball_velocity_before"], rel=1e-12)
     # free bodies, no ground: momentum is conserved (integration at rtol 1e-9)
     assert out["momentum_after"] == pytest.approx(out["momentum_before"], rel=1e-8)
     # the rigid model's loss, Eq. 19, is what the rod keeps as vibration; the two agree

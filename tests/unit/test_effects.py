@@ -40,6 +40,9 @@ def test_damping_dissipates_and_the_balance_closes():
         "bodies.rod.modes.count=8", "bodies.rod.modes.damping_ratio=0.02"]))
     assert "modal_damping" in result.effects
     assert result.energy["dissipated"] > 0
+    # at the separation, the dissipated work is the loss not held as vibration (the
+    # ledger's balance; measured 8e-8 of it at the default rtol)
+    assert abs(result.ledger["balance_error"]) < 1e-5 * result.ledger["modal_damping"]
     assert result.energy_error < 1e-6          # dissipated work is part of the balance
 
 

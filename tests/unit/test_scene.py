@@ -57,7 +57,9 @@ radius = 0.01
     # from E, ν of both sides and R (defaults ν = 0.3)
     assert scene.contacts["impact"].stiffness == hertz_stiffness(0.01, 2e11, 0.3, 2e11, 0.3)
     result = fem_impact.simulate(scene)
-    assert 0 < result.e <= 1
+    ball, bar = (result.bodies[b] for b in ("ball", "bar"))   # e from V_RB (paper Eq. 28)
+    assert result.e == pytest.approx((bar["velocity_after"][0] - ball["velocity_after"][0]) /
+                                     (ball["velocity_before"][0] - bar["velocity_before"][0]), rel=1e-12)
 
 
 @pytest.mark.parametrize("override, field, words", [
@@ -111,7 +113,9 @@ def test_rounded_inertia_makes_mass_matrix_indefinite():
     # with few modes the same rounded value is still admissible
     few = load_scene("transverse-rigid", ["bodies.beam.moment_of_inertia=4.16e-3",
                                           "bodies.beam.modes.count=2"])
-    assert 0 < fem_impact.simulate(few).e < 1
+    result = fem_impact.simulate(few)
+    beam = result.bodies["beam"]          # a pinned pendulum: e = −ω⁺/ω⁻ (paper Eq. 33)
+    assert result.e == pytest.approx(-beam["velocity_after"][2] / beam["velocity_before"][2], rel=1e-12)
     three = load_scene("transverse-rigid", ["bodies.beam.moment_of_inertia=4.16e-3",
                                             "bodies.beam.modes.count=3"])
     with pytest.raises(SceneError, match="not positive definite"):

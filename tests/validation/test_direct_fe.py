@@ -106,10 +106,10 @@ def test_rotation_terms_neglected_by_linear_theory_are_small():
 
 def test_stiff_pendulum_tends_to_the_rigid_hertz_impact():
     """With 100 E the beam is nearly rigid: e → 1 (measured 0.99959) and the contact
-    lasts the rigid Hertz time with mass I_O/L1² (measured +0.9 %): e > 0.999, 2 %."""
+    lasts the rigid Hertz time with mass I_O/L1² (measured +0.9 %): e within 1e-3 of 1, 2 %."""
     p = PendulumImpact(youngs_modulus=100 * PendulumImpact().youngs_modulus)
     r = direct_fe_transverse(25, 5e-8, parameters=p)
-    assert r.e > 0.999
+    assert r.e == pytest.approx(1.0, abs=1e-3)
     assert r.contact_duration == pytest.approx(p.hertz_time, rel=0.02)
 
 

@@ -141,10 +141,10 @@ def test_stiff_rod_tends_to_the_rigid_hertz_impact():
     """With 100 E the rod is nearly rigid (contact over ~2 round trips): e → 1 and the
     contact lasts the two-rigid-body Hertz time. The rod's inertia-relief compliance
     L/(3EA) is then 0.8 % of the Hertz compliance γ/F at peak, which sets the size of
-    the deviations: e > 0.999, duration within 2 % (measured 0.99985, +0.8 %)."""
+    the deviations: e within 1e-3 of 1, duration within 2 % (measured 0.99985, +0.8 %)."""
     p = AxialImpact(youngs_modulus=100 * PAPER.youngs_modulus)
     r = wave_solution(youngs_modulus=p.youngs_modulus, rtol=1e-10)
-    assert r.e > 0.999
+    assert r.e == pytest.approx(1.0, abs=1e-3)
     assert r.contact_duration == pytest.approx(p.hertz_time, rel=0.02)
 
 

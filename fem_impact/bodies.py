@@ -19,13 +19,20 @@ from fem_impact.equations import rotation
 from fem_impact.errors import SceneError
 from fem_impact.modal import analytic_modes
 from fem_impact.scene import FlexibleBody, ModeSpec, RigidBody
+from fem_impact.theories import builder, theory_family
 
 J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
-def build_modes(spec: ModeSpec, length: float, path: str):
-    """The mode set a scene asks for: analytic, or FE twins from `modal.fe_modes`."""
+def build_modes(spec: ModeSpec, length: float, path: str, body: FlexibleBody = None):
+    """The mode set a scene asks for: analytic, or FE twins from `modal.fe_modes`; a beam
+    set under theory = "timoshenko" (`body`) is the Timoshenko family of its attachment."""
     try:
+        family = spec.family
+        if body is not None and not family.startswith("bar"):
+            family = theory_family(family, body.theory)
+        if family.startswith("timoshenko"):
+            return _timoshenko_modes(spec, family, length, body)
         if spec.source == "analytic":
             return analytic_modes(spec.family, spec.count, length)
         from fem_impact.modal import fe_modes
@@ -33,6 +40,15 @@ def build_modes(spec: ModeSpec, length: float, path: str):
                         elements=spec.elements, mesh=spec.mesh, mass=spec.mass)
     except ValueError as exc:
         raise SceneError(path, str(exc)) from None
+
+
+def _timoshenko_modes(spec, family, length, body):
+    r, e = body.radius_of_gyration, body.shear_ratio
+    if spec.source == "analytic":
+        from fem_impact.modal.timoshenko import timoshenko_modes
+        return timoshenko_modes(family, spec.count, length, r, e)
+    from fem_impact.modal.fe_timoshenko import fe_timoshenko_modes
+    return fe_timoshenko_modes(family, spec.count, length, r, e, elements=spec.elements)
 
 
 @dataclass(frozen=True)
@@ -101,6 +117,11 @@ class FlexibleModel:
         """Natural frequencies of the modes in a fixed frame, rad/s."""
         return np.sqrt(self.k_diag / self.m_diag)
 
+    def set_frequencies(self) -> list:
+        """`frequencies` split by mode set (in the order of `modes`), rad/s."""
+        ends = np.cumsum([ms.count for ms in self.modes])
+        return np.split(self.frequencies, ends[:-1])
+
     def shape_matrix(self, x: float) -> np.ndarray:
         """S(x): (2, n) local displacement per modal coordinate at material point x."""
         rows = np.zeros((2, self.n))
@@ -163,13 +184,23 @@ def rigid_body_model(body: RigidBody) -> RigidBodyModel:
 
 
 def flexible_model(body: FlexibleBody) -> FlexibleModel:
+    """The FlexibleModel of a body under its theory (`fem_impact.theories`)."""
+    return builder(body.theory)(body)
+
+
+def line_model(body: FlexibleBody) -> FlexibleModel:
+    """Bars, Euler–Bernoulli and Timoshenko beams from their mode sets' invariants.
+
+    Timoshenko sets (docs/timoshenko.md) carry their rotary inertia in the invariants
+    (first_moment = ∫x w + r²∫ψ, gram = ∫(ww + r²ψψ)); the rigid rotation adds ρI·L to I_O.
+    """
     path = f"bodies.{body.name}"
     rho_a = body.mass_per_length
     sets, kinds, rigid = [], [], []
     for spec, key in ((body.modes, "modes"), (body.axial_modes, "axial_modes")):
         if spec is None:
             continue
-        ms = build_modes(spec, body.length, f"{path}.{key}")
+        ms = build_modes(spec, body.length, f"{path}.{key}", body)
         sets.append(ms)
         kinds.append(ms.kind)
         if ms.kind == "axial":
@@ -195,6 +226,8 @@ def flexible_model(body: FlexibleBody) -> FlexibleModel:
         gyro = np.zeros((n, n))
         _coupling(gyro, sets, kinds, rho_a, body.length)
     inertia = body.moment_of_inertia if body.moment_of_inertia else rho_a * body.length**3 / 3
+    if not body.moment_of_inertia and any(ms.theory == "timoshenko" for ms in sets):
+        inertia += rho_a * body.radius_of_gyration ** 2 * body.length     # ∫ρI dx, the sections' spin
     return FlexibleModel(body.name, body.mass, body.length, rho_a * body.length**2 / 2, inertia,
                          tuple(sets), tuple(kinds), sbar, s_x, m_tf, m_diag, k_diag, c_diag, gyro)
 

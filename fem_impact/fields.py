@@ -236,6 +236,15 @@ def poisson(value, path):
     return value
 
 
+def shear_coefficient(value, path):
+    """Timoshenko shear coefficient κ: 0 < κ ≤ 1 (Cowper: rectangle ≈ 0.85, circle ≈ 0.89)."""
+    value = number(value, path, positive=True)
+    if value > 1.0:
+        raise SceneError(path, f"must lie in (0, 1], got {value:g}: shear coefficients of solid "
+                         "sections are 0.83-0.89 (thin-walled ones lower)")
+    return value
+
+
 def vector2(value, path, *, unit=False):
     if not isinstance(value, (list, tuple)) or len(value) != 2:
         raise SceneError(path, f"must be a list of two numbers [x, y], got {shown(value)}")

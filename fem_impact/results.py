@@ -167,8 +167,10 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
-    modes = {m.name: [{"family": ms.family, "count": ms.count, "source": ms.source,
-                       "description": ms.description} for ms in m.modes]
+    modes = {m.name: [{"family": ms.family, "theory": ms.theory, "count": ms.count,
+                       "source": ms.source, "description": ms.description,
+                       "frequencies_rad_s": omega.tolist()}
+                      for ms, omega in zip(m.modes, m.set_frequencies())]
              for m in system.models if isinstance(m, FlexibleModel)}
     scene = system.scene
     energy_error = float(np.max(np.abs(energies - energies[0])) / scale)

@@ -63,6 +63,26 @@ class FlexibleBody:
     held: tuple
     moment_of_inertia: Optional[float] = None   # override of ρA L³/3 about x=0, kg·m²
     poisson_ratio: float = 0.3
+    # fem_impact.theories: "bar" | "euler-bernoulli" | "timoshenko" | "plane-stress"
+    theory: str = "euler-bernoulli"
+    shear_modulus: Optional[float] = None        # G, Pa; default E/(2(1 + ν))
+    shear_coefficient: Optional[float] = None    # κ; default from the section (Cowper)
+    section: str = "rectangle"                   # "rectangle" | "circle", for the default κ
+
+    @property
+    def radius_of_gyration(self) -> Optional[float]:
+        """r = √(I/A) (m), for beams."""
+        if self.second_moment_of_area is None:
+            return None
+        return (self.second_moment_of_area / self.area) ** 0.5
+
+    @property
+    def shear_ratio(self) -> float:
+        """E/(κG) (dimensionless) of the Timoshenko beam, with the defaults above."""
+        from fem_impact.modal.timoshenko import shear_coefficient
+        g = self.shear_modulus or self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+        kappa = self.shear_coefficient or shear_coefficient(self.section, self.poisson_ratio)
+        return self.youngs_modulus / (kappa * g)
 
     @property
     def mass_per_length(self) -> float:

@@ -14,6 +14,8 @@ from fem_impact import fields as f
 from fem_impact.errors import SceneError
 from fem_impact.contact import effective_modulus, hertz_stiffness
 from fem_impact.laws.parameters import LAW_KEYS, law_fields
+from fem_impact.theories import BUILDERS, KNOWN_THEORIES, default_theory
+from fem_impact.theories import available as theory_available
 from fem_impact.scene_text import (apply_overrides, builtin_scene_text, builtin_scenes,  # noqa: F401
                                    parse_override, parse_toml, read_scene_table)
 from fem_impact.scene import (DEFAULT_RTOL, EFFECTS, MODAL_METHOD, SCIPY_METHODS, Contact,
@@ -27,7 +29,8 @@ _COMMON = {"kind", "position", "angle", "velocity", "angular_velocity", "held",
            "youngs_modulus", "poisson_ratio", "mass", "moment_of_inertia", "description"}
 _RIGID_KEYS = _COMMON
 _FLEX_KEYS = _COMMON | {"length", "area", "density", "second_moment_of_area", "modes",
-                        "axial_modes"}
+                        "axial_modes", "theory", "shear_modulus", "shear_coefficient", "section"}
+_SECTIONS = ("rectangle", "circle")
 _CONTACT_KEYS = {"bodies", "normal", "stiffness", "radius", "position", "surface",
                  "ground_point", "ground_youngs_modulus", "ground_poisson_ratio",
                  "description"} | LAW_KEYS
@@ -175,7 +178,8 @@ def _flexible(name, t, path, motion, youngs):
     if axial and (not axial.family.startswith("bar") or modes.family.startswith("bar")):
         raise SceneError(f"{path}.axial_modes", "must be a bar family, and only on a body whose "
                          "modes are a beam family")
-    bending = modes.family.startswith("beam")
+    theory = _theory(t, path, modes)
+    bending = not modes.family.startswith("bar")
     second = t.get("second_moment_of_area")
     if bending and second is None:
         raise SceneError(f"{path}.second_moment_of_area", "beam modes need EI: give the second moment of area (m⁴)")
@@ -186,7 +190,34 @@ def _flexible(name, t, path, motion, youngs):
         second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
         modes=modes, axial_modes=axial,
         moment_of_inertia=None if inertia is None else f.moment_of_inertia(inertia, f"{path}.moment_of_inertia"),
+        theory=theory, section=f.choice(t.get("section", "rectangle"), f"{path}.section", _SECTIONS),
+        shear_modulus=None if "shear_modulus" not in t else f.youngs_modulus(t["shear_modulus"], f"{path}.shear_modulus"),
+        shear_coefficient=None if "shear_coefficient" not in t else f.shear_coefficient(
+            t["shear_coefficient"], f"{path}.shear_coefficient"),
         **motion)
+
+
+def _theory(t, path, modes) -> str:
+    """`theory`: known, available in this build, and one the mode family can take."""
+    implied = default_theory(modes.family)
+    theory = f.choice(t.get("theory", implied), f"{path}.theory", KNOWN_THEORIES)
+    if not theory_available(theory):
+        raise SceneError(f"{path}.theory", f"{theory!r} is not available in this build; use one "
+                         f"of {', '.join(repr(k) for k in BUILDERS)}")
+    beam = implied != "bar"
+    if theory in ("euler-bernoulli", "timoshenko") and not beam:
+        raise SceneError(f"{path}.theory", f"{theory!r} needs beam modes (modes.family "
+                         f"{modes.family!r} is a bar family): use theory = \"bar\"")
+    if theory == "bar" and beam:
+        raise SceneError(f"{path}.theory", f"'bar' needs a bar family (modes.family is "
+                         f"{modes.family!r}): use \"euler-bernoulli\" or \"timoshenko\"")
+    if implied == "timoshenko" and theory != "timoshenko":
+        raise SceneError(f"{path}.theory", f"modes.family {modes.family!r} is a Timoshenko family; "
+                         "give the attachment as beam-* to choose the theory with this field")
+    if theory == "timoshenko" and modes.source == "fe" and (modes.element or modes.mesh or modes.mass):
+        raise SceneError(f"{path}.modes", "the Timoshenko FE twin is P4/P3 on a uniform mesh: give "
+                         "elements only (element, mesh and mass apply to Euler–Bernoulli beams and bars)")
+    return theory
 
 
 def _check_speeds(bodies: dict):

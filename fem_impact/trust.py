@@ -78,9 +78,19 @@ def modes_needed(system, contact_time):
             p = modes.stiffness_order
             beta_needed = modes.wavenumbers[-1] * (target / w[-1]) ** (1.0 / p)
             need += max(count if w[-1] >= target else 0,
-                        int(math.ceil(beta_needed / math.pi - OFFSETS[modes.family])))
+                        int(math.ceil(_mode_index(modes, beta_needed))))
         out[model.name] = (have, need)
     return out
+
+
+def _mode_index(modes, beta):
+    """≈ how many modes of the set lie below wavenumber β: β/π − offset, or for a Timoshenko
+    set its phase L(b + a)/π (about one mode per unit, `modal.timoshenko`) − the same offset."""
+    if modes.theory != "timoshenko":
+        return beta / math.pi - OFFSETS[modes.family]
+    from fem_impact.modal.timoshenko import EULER_BERNOULLI_TWIN, phase
+    return (float(phase(beta, modes.radius_of_gyration / modes.length, modes.shear_ratio))
+            - OFFSETS[EULER_BERNOULLI_TWIN[modes.family]])
 
 
 def top_modes_share(system, form, y):

@@ -16,13 +16,14 @@ end of a free body).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Optional
 
 import numpy as np
 
 AXIAL_FAMILIES = ("bar-free-free", "bar-clamped-free")
 BENDING_FAMILIES = ("beam-pinned-free", "beam-cantilever", "beam-free-free")
-FAMILIES = AXIAL_FAMILIES + BENDING_FAMILIES
+TIMOSHENKO_FAMILIES = ("timoshenko-pinned-free", "timoshenko-cantilever", "timoshenko-free-free")
+FAMILIES = AXIAL_FAMILIES + BENDING_FAMILIES + TIMOSHENKO_FAMILIES
 MASS_MATRICES = ("consistent", "blended")       # FE mass matrices (fe_assembly)
 
 
@@ -30,7 +31,7 @@ def family_kind(family: str) -> str:
     """'axial' for bar families, 'bending' for beam families; ValueError otherwise."""
     if family in AXIAL_FAMILIES:
         return "axial"
-    if family in BENDING_FAMILIES:
+    if family in BENDING_FAMILIES or family in TIMOSHENKO_FAMILIES:
         return "bending"
     raise ValueError(f"unknown mode family {family!r}: use one of {', '.join(FAMILIES)}")
 
@@ -59,7 +60,12 @@ class ModeSet:
     """Elastic modes of one slender body (axial or bending), analytic or FE.
 
     wavenumbers: dimensionless roots β_i. Natural frequencies follow from
-    ω_i = (β_i/L)·√(EA/ρA) for bars and ω_i = (β_i/L)²·√(EI/ρA) for beams.
+    ω_i = (β_i/L)·√(EA/ρA) for bars and ω_i = (β_i/L)²·√(EI/ρA) for beams (Euler–Bernoulli
+    and Timoshenko alike).
+
+    Timoshenko families (`modal.timoshenko`) also carry the section rotation ψ (`rotation`,
+    1/m), the radius of gyration r = √(I/A) (m) and e = E/(κG); their normalisation is that
+    of the Timoshenko mass, (1/L)∫(φ_iφ_j + r²ψ_iψ_j) dx = δ_ij.
     """
 
     family: str
@@ -69,6 +75,9 @@ class ModeSet:
     evaluator: Callable[[np.ndarray, int], np.ndarray] = field(repr=False)
     source: str = "analytic"
     description: str = ""
+    rotation: Optional[Callable[[np.ndarray, int], np.ndarray]] = field(default=None, repr=False)
+    radius_of_gyration: Optional[float] = None     # m, Timoshenko families only
+    shear_ratio: Optional[float] = None            # E/(κG), Timoshenko families only
 
     @property
     def count(self) -> int:
@@ -95,6 +104,22 @@ class ModeSet:
             )
         return self.evaluator(np.clip(x, 0.0, self.length), derivative)
 
+    @property
+    def theory(self) -> str:
+        """'bar', 'euler-bernoulli' or 'timoshenko': the beam theory of the family."""
+        if self.family in TIMOSHENKO_FAMILIES:
+            return "timoshenko"
+        return "bar" if self.kind == "axial" else "euler-bernoulli"
+
+    def section_rotation(self, x, derivative: int = 0) -> np.ndarray:
+        """ψ_i^(derivative)(x) of a Timoshenko set, (count, len(x)), 1/m^(1+derivative)."""
+        if self.rotation is None:
+            raise ValueError(f"{self.family!r} has no independent section rotation "
+                             "(only Timoshenko families do)")
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        self.shape(x[:1])                           # the same range check as the shape
+        return self.rotation(np.clip(x, 0.0, self.length), derivative)
+
     def natural_frequencies(self, rigidity: float, mass_per_length: float) -> np.ndarray:
         """ω_i in rad/s, with rigidity EA (N) for bars or EI (N·m²) for beams, ρA in kg/m."""
         k = self.wavenumbers / self.length
@@ -111,10 +136,12 @@ class ModeSet:
             inv.gram[:count, :count],
             inv.stiffness_gram[:count, :count],
         )
-        parent = self.evaluator
+        parent, rot = self.evaluator, self.rotation
         return ModeSet(
             self.family, self.length, self.wavenumbers[:count], sub,
             lambda x, d: parent(x, d)[:count], self.source, self.description,
+            None if rot is None else (lambda x, d=0: rot(x, d)[:count]),
+            self.radius_of_gyration, self.shear_ratio,
         )
 
 

@@ -3,6 +3,8 @@
     fem-impact modes FAMILY [--count N] [--length L] [--elements N] [--element P2]
                             [--mesh FILE] [--mass consistent|blended] [--json]
     fem-impact modes SCENE  [...]     # every flexible body of a built-in scene or .toml file
+    fem-impact modes timoshenko-cantilever [--slenderness 30] [--poisson 0.3]
+                            [--section rectangle|circle] [--shear-coefficient K] [...]
 
 Registered through the entry-point group "fem_impact.commands" (`register`).
 Bad input: a message on stderr and exit code 2.
@@ -17,6 +19,8 @@ import sys
 from fem_impact import builtin_scenes
 from fem_impact.modal import MASS_MATRICES
 from fem_impact.modal.modeset import FAMILIES
+
+DEFAULT_SLENDERNESS = 30.0
 
 
 def register(subparsers) -> argparse.ArgumentParser:
@@ -42,6 +46,16 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--mass", default=None, choices=MASS_MATRICES,
                         help="FE mass matrix (default consistent, or the scene's); blended "
                              "is the higher-order one")
+    parser.add_argument("--slenderness", type=float, default=None,
+                        help="Timoshenko families: L/r, r = √(I/A) the radius of gyration "
+                             f"(default {DEFAULT_SLENDERNESS:g}, or the scene's)")
+    parser.add_argument("--poisson", type=float, default=None,
+                        help="Timoshenko families: Poisson's ratio, G = E/(2(1+ν)) (default 0.3)")
+    parser.add_argument("--section", default=None, choices=("rectangle", "circle"),
+                        help="Timoshenko families: the section of the default shear "
+                             "coefficient (default rectangle)")
+    parser.add_argument("--shear-coefficient", type=float, default=None,
+                        help="Timoshenko families: κ (default Cowper's for the section)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.set_defaults(handler=run_modes)
     return parser
@@ -72,7 +86,8 @@ def scene_mode_specs(scene_name: str) -> list[dict]:
                 continue
             try:
                 specs.append({"body": name, "path": f"bodies.{name}.{key}",
-                              "family": spec.family, "count": int(spec.count),
+                              **_theory_fields(body, spec),
+                              "count": int(spec.count),
                               "length": float(body.length),
                               "element": getattr(spec, "element", None),
                               "elements": getattr(spec, "elements", None),
@@ -84,6 +99,38 @@ def scene_mode_specs(scene_name: str) -> list[dict]:
     if not specs:
         raise ValueError(f"scene {scene_name!r} has no flexible body with modes")
     return specs
+
+
+def _theory_fields(body, spec) -> dict:
+    """family (the Timoshenko one under theory = "timoshenko"), and r, E/(κG) for it."""
+    from fem_impact.theories import theory_family
+    theory = getattr(body, "theory", "euler-bernoulli")
+    family = spec.family if spec.family.startswith("bar") else theory_family(spec.family, theory)
+    if not family.startswith("timoshenko"):
+        return {"family": family}
+    return {"family": family, "radius_of_gyration": body.radius_of_gyration,
+            "shear_ratio": body.shear_ratio}
+
+
+def _timoshenko_options(args, spec):
+    """r and E/(κG) of a Timoshenko request from the options (or the scene body's)."""
+    from fem_impact import fields
+    from fem_impact.modal.timoshenko import shear_coefficient
+    for name in ("element", "mesh", "mass"):
+        if getattr(args, name) is not None:
+            raise ValueError(f"--{name} does not apply to Timoshenko families (P4/P3 on a "
+                             "uniform mesh; give --elements)")
+    given = (args.slenderness, args.poisson, args.section, args.shear_coefficient)
+    if "shear_ratio" in spec and all(v is None for v in given):
+        return spec
+    nu = fields.poisson(0.3 if args.poisson is None else args.poisson, "--poisson")
+    kappa = (shear_coefficient(args.section or "rectangle", nu) if args.shear_coefficient is None
+             else fields.shear_coefficient(args.shear_coefficient, "--shear-coefficient"))
+    slender = DEFAULT_SLENDERNESS if args.slenderness is None else args.slenderness
+    if not 1.0 <= slender <= 1e4:
+        raise ValueError(f"--slenderness must lie in [1, 1e4], got {slender:g}")
+    return {**spec, "radius_of_gyration": spec["length"] / slender,
+            "shear_ratio": 2.0 * (1.0 + nu) / kappa}
 
 
 def _check_limits(args):
@@ -123,14 +170,21 @@ def _requests(args) -> list[dict]:
 def run_modes(args) -> int:
     """Handler of `fem-impact modes`: prints the report(s); 0 on success, 2 on bad input."""
     from fem_impact.compare.crossval import family_report, format_report
+    from fem_impact.compare.crossval_timoshenko import timoshenko_report
 
     try:
         reports = []
         for spec in _requests(args):
             try:
-                report = family_report(spec["family"], spec["count"], spec["length"],
-                                       spec["element"], spec["elements"], spec["mesh"],
-                                       mass=spec["mass"])
+                if spec["family"].startswith("timoshenko"):
+                    spec = _timoshenko_options(args, spec)
+                    report = timoshenko_report(spec["family"], spec["count"], spec["length"],
+                                               spec["radius_of_gyration"], spec["shear_ratio"],
+                                               spec["elements"])
+                else:
+                    report = family_report(spec["family"], spec["count"], spec["length"],
+                                           spec["element"], spec["elements"], spec["mesh"],
+                                           mass=spec["mass"])
             except ValueError as exc:
                 raise ValueError(f"{spec['path']}: {exc}") from exc
             reports.append({"path": spec["path"], **report})

@@ -29,6 +29,9 @@ Sign: w(L) > 0 at the free end.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Optional
+
 import numpy as np
 from scipy.optimize import brentq
 
@@ -38,7 +41,7 @@ from fem_impact.modal.modeset import TIMOSHENKO_FAMILIES, Invariants, ModeSet, g
 EULER_BERNOULLI_TWIN = {"timoshenko-pinned-free": "beam-pinned-free",
                         "timoshenko-cantilever": "beam-cantilever",
                         "timoshenko-free-free": "beam-free-free"}
-EXPONENTIAL_FROM = 20.0      # αL above which the s₊ pair is written with exponentials
+EXPONENTIAL_FROM = 2.0       # αL above which the s₊ pair is written with exponentials
 PHASE_STEP = 1.0 / 64.0      # grid step in the phase L(b + a)/π, ~1/64 of a root spacing
 LEFT_END = {"timoshenko-pinned-free": "pinned", "timoshenko-cantilever": "clamped",
             "timoshenko-free-free": "free"}
@@ -118,21 +121,24 @@ def _end_rows(kind, w, dw, psi, dpsi):
         return [w, psi]
     if kind == "pinned":
         return [w, dpsi]
+    if kind == "guided":                # the midpoint of a symmetric mode: ψ = 0, no shear
+        return [psi, dw - psi]
     return [dpsi, dw - psi]             # free: no moment EIψ', no shear κGA(w' − ψ)
 
 
-def boundary_matrix(family, beta, rho, e):
-    """The 4×4 boundary matrix (rows scaled to unit max) and the determinant's sign factor."""
+def boundary_matrix(left, beta, rho, e):
+    """The 4×4 boundary matrix of a beam with end `left` ('clamped', 'pinned', 'guided',
+    'free') at x = 0 and free at x = L = 1, rows scaled to unit max, and the sign factor."""
     w, dw, psi, dpsi, sign = _basis(np.array([0.0, 1.0]), beta, rho, e)
-    rows = (_end_rows(LEFT_END[family], w[:, 0], dw[:, 0], psi[:, 0], dpsi[:, 0])
+    rows = (_end_rows(left, w[:, 0], dw[:, 0], psi[:, 0], dpsi[:, 0])
             + _end_rows("free", w[:, 1], dw[:, 1], psi[:, 1], dpsi[:, 1]))
     A = np.array(rows)
     return A / np.abs(A).max(axis=1, keepdims=True), sign
 
 
-def determinant(family, beta, rho, e) -> float:
+def determinant(left, beta, rho, e) -> float:
     """Scaled frequency determinant, continuous in β with a sign change at every root."""
-    A, sign = boundary_matrix(family, beta, rho, e)
+    A, sign = boundary_matrix(left, beta, rho, e)
     return sign * np.linalg.det(A)
 
 
@@ -142,18 +148,32 @@ def phase(beta, rho, e):
     return (np.sqrt(-sm) + np.sqrt(np.maximum(-sp, 0.0))) / np.pi
 
 
-def wavenumbers(family, count, rho, e):
-    """First `count` roots β (L = 1) of the frequency determinant."""
+def _sign_changes(left, grid, rho, e, depth=2):
+    """Brackets of the determinant's sign changes on `grid`; where |det| has a local
+    minimum without one (two roots closer than the grid step), the grid is refined there."""
+    det = np.array([determinant(left, bi, rho, e) for bi in grid])
+    sign = np.sign(det)
+    out = [(grid[i], grid[i + 1]) for i in np.nonzero(sign[:-1] * sign[1:] < 0)[0]]
+    if depth:
+        mag = np.abs(det)
+        dip = np.nonzero((mag[1:-1] < mag[:-2]) & (mag[1:-1] < mag[2:])
+                         & (sign[:-2] == sign[1:-1]) & (sign[1:-1] == sign[2:]))[0] + 1
+        for i in dip:
+            out += _sign_changes(left, np.linspace(grid[i - 1], grid[i + 1], 65), rho, e, depth - 1)
+    return out
+
+
+def _roots(left, count, rho, e):
+    """First `count` roots β (L = 1) of the frequency determinant with end `left`."""
     top = float(count) + 4.0
     while True:
         table = np.geomspace(1e-2, np.pi * top + 10.0, 200_000)   # β; phase >= β/π
         phase_ = phase(table, rho, e)
         grid = np.interp(np.arange(phase_[0], min(phase_[-1], top), PHASE_STEP), phase_, table)
-        det = np.array([determinant(family, bi, rho, e) for bi in grid])
-        change = np.nonzero(np.sign(det[:-1]) * np.sign(det[1:]) < 0)[0]
-        roots = [brentq(lambda z: determinant(family, z, rho, e), grid[i], grid[i + 1],
-                        xtol=1e-300, rtol=1e-15, maxiter=200) for i in change]
-        roots = [z for z in roots if _is_root(family, z, rho, e)]
+        roots = sorted(brentq(lambda z: determinant(left, z, rho, e), lo, hi,
+                              xtol=1e-300, rtol=1e-15, maxiter=200)
+                       for lo, hi in _sign_changes(left, grid, rho, e))
+        roots = [z for z in roots if _is_root(left, z, rho, e)]
         if len(roots) >= count or phase_[-1] < top:
             if len(roots) < count:
                 raise RuntimeError(f"found {len(roots)} of {count} Timoshenko roots")
@@ -161,37 +181,83 @@ def wavenumbers(family, count, rho, e):
         top *= 2.0
 
 
-def _is_root(family, beta, rho, e):
+def _is_root(left, beta, rho, e):
     """A true root (not a jump of the determinant): the smallest singular value is round-off."""
-    A, _ = boundary_matrix(family, beta, rho, e)
+    A, _ = boundary_matrix(left, beta, rho, e)
     sv = np.linalg.svd(A, compute_uv=False)
     return sv[-1] <= 1e-8 * sv[0]
 
 
-def _coefficients(family, beta, rho, e):
-    A, _ = boundary_matrix(family, beta, rho, e)
+def _coefficients(left, beta, rho, e):
+    A, _ = boundary_matrix(left, beta, rho, e)
     v = np.linalg.svd(A)[2][-1]
     w_end = _basis(np.array([1.0]), beta, rho, e)[0][:, 0] @ v
     return v if w_end >= 0 else -v
 
 
-def _evaluator(family, length, beta, rho, e, coef, scale):
+@dataclass(frozen=True)
+class _Mode:
+    """One mode as a solution of a (half-)beam problem: with `symmetry` ±1 the free–free
+    beam's symmetric (+1) or antisymmetric (−1) mode, built from its half x ≥ L/2 (a beam of
+    length L/2, guided or pinned at the midpoint); None: the whole beam."""
+    left: str
+    beta: float                         # of the (half-)beam problem, its own length = 1
+    rho: float
+    coef: np.ndarray
+    symmetry: Optional[int] = None
+
+
+def modes_of(family, count, rho, e) -> list:
+    """The first `count` modes (L = 1), ascending. Free–free modes are split by symmetry
+    about the midpoint (their spectra cross, and a crossing is no sign change)."""
+    if family != "timoshenko-free-free":
+        left = LEFT_END[family]
+        return [_Mode(left, b, rho, _coefficients(left, b, rho, e))
+                for b in _roots(left, count, rho, e)]
+    half = [(b, left, sym) for left, sym in (("guided", 1), ("pinned", -1))
+            for b in _roots(left, count, 2.0 * rho, e)]
+    return [_Mode(left, b, 2.0 * rho, _coefficients(left, b, 2.0 * rho, e), sym)
+            for b, left, sym in sorted(half)[:count]]
+
+
+def full_wavenumber(mode) -> float:
+    """β of the whole beam (a half beam's β is half of it: λ is the same, the length half)."""
+    return mode.beta if mode.symmetry is None else 2.0 * mode.beta
+
+
+def _fields(mode, xi, e):
+    """w, w', ψ, ψ' of one mode at xi (L = 1), unnormalised."""
+    if mode.symmetry is None:
+        w, dw, psi, dpsi, _ = _basis(xi, mode.beta, mode.rho, e)
+        c = mode.coef
+        return c @ w, c @ dw, c @ psi, c @ dpsi
+    # x >= L/2 is the half beam's x' = 2x − 1 (its own unit length); the left half is its
+    # mirror image: w and ψ' even (odd) for symmetric (antisymmetric) modes, w' and ψ odd (even)
+    right = xi >= 0.5
+    even = np.where(right, 1.0, float(mode.symmetry))
+    odd = np.where(right, 1.0, -float(mode.symmetry))
+    w, dw, psi, dpsi, _ = _basis(np.abs(2.0 * xi - 1.0), mode.beta, mode.rho, e)
+    c = mode.coef
+    return even * (c @ w), odd * 2.0 * (c @ dw), odd * 2.0 * (c @ psi), even * 4.0 * (c @ dpsi)
+
+
+def _evaluator(length, modes, rho, e, scale):
     """(x, derivative) -> w^(d)(x) (count, len x), and the same for ψ^(d)."""
 
     def fields(x, derivative):
         xi = np.asarray(x, dtype=float) / length
-        out_w = np.empty((len(beta), xi.size))
-        out_p = np.empty((len(beta), xi.size))
-        for i, (bi, ci) in enumerate(zip(beta, coef)):
-            w, dw, psi, dpsi, _ = _basis(xi, bi, rho, e)
+        out_w = np.empty((len(modes), xi.size))
+        out_p = np.empty((len(modes), xi.size))
+        for i, mode in enumerate(modes):
+            w, dw, psi, dpsi = _fields(mode, xi, e)
             if derivative == 0:
-                out_w[i], out_p[i] = ci @ w, ci @ psi / length
+                out_w[i], out_p[i] = w, psi / length
             elif derivative == 1:
-                out_w[i], out_p[i] = ci @ dw / length, ci @ dpsi / length ** 2
+                out_w[i], out_p[i] = dw / length, dpsi / length ** 2
             else:   # w'' = ψ' − (ρAω²/κGA) w and ψ'' = −(κGA/EI)(w' − ψ) − ρIω²/EI ψ
-                lam = bi ** 4
-                wpp = ci @ dpsi - lam * e * rho ** 2 * (ci @ w)
-                ppp = -(ci @ dw - ci @ psi) / (e * rho ** 2) - rho ** 2 * lam * (ci @ psi)
+                lam = full_wavenumber(mode) ** 4
+                wpp = dpsi - lam * e * rho ** 2 * w
+                ppp = -(dw - psi) / (e * rho ** 2) - rho ** 2 * lam * psi
                 out_w[i], out_p[i] = wpp / length ** 2, ppp / length ** 3
         return scale[:, None] * out_w, scale[:, None] * out_p
 
@@ -218,15 +284,15 @@ def timoshenko_modes(family: str, count: int, length: float, radius_of_gyration:
     if not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
     rho, e = radius_of_gyration / length, float(shear_ratio)
-    beta = wavenumbers(family, int(count), rho, e)
-    coef = np.array([_coefficients(family, bi, rho, e) for bi in beta])
-    w_raw, psi_raw = _evaluator(family, length, beta, rho, e, coef, np.ones(len(beta)))
+    modes = modes_of(family, int(count), rho, e)
+    beta = np.array([full_wavenumber(m) for m in modes])
+    w_raw, psi_raw = _evaluator(length, modes, rho, e, np.ones(len(beta)))
     x, wq = gauss_rule(length, max_wavenumber(beta, rho, e))
     w, psi = w_raw(x), psi_raw(x)
     r2 = radius_of_gyration ** 2
     scale = np.sqrt(length / ((w * w + r2 * psi * psi) @ wq))
     w, psi = scale[:, None] * w, scale[:, None] * psi
-    w_eval, psi_eval = _evaluator(family, length, beta, rho, e, coef, scale)
+    w_eval, psi_eval = _evaluator(length, modes, rho, e, scale)
     integral = w @ wq
     first = (w * x + r2 * psi) @ wq
     if family == "timoshenko-free-free":       # orthogonal to the rigid translation (w = 1)

@@ -18,7 +18,7 @@ import sys
 
 from fem_impact import builtin_scenes
 from fem_impact.modal import MASS_MATRICES
-from fem_impact.modal.modeset import FAMILIES
+from fem_impact.modal.modeset import ALL_FAMILIES as FAMILIES
 
 DEFAULT_SLENDERNESS = 30.0
 

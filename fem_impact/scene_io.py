@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from fem_impact.modal import FAMILIES, MASS_MATRICES
+from fem_impact.modal import MASS_MATRICES
+from fem_impact.modal.modeset import ALL_FAMILIES
 from fem_impact import fields as f
 from fem_impact.errors import SceneError
 from fem_impact.contact import effective_modulus, hertz_stiffness
@@ -98,7 +99,7 @@ def _modes(t, path) -> ModeSpec:
     if "family" not in t or "count" not in t:
         raise SceneError(path, "needs family and count, e.g. {family = \"bar-free-free\", count = 30}")
     spec = ModeSpec(
-        family=f.choice(t["family"], f"{path}.family", FAMILIES),
+        family=f.choice(t["family"], f"{path}.family", ALL_FAMILIES),
         count=f.mode_count(t["count"], f"{path}.count"),
         source=f.choice(t.get("source", "analytic"), f"{path}.source", ("analytic", "fe")),
         damping_ratio=f.damping_ratio(t.get("damping_ratio", 0.0), f"{path}.damping_ratio"),

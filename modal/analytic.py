@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fem_impact.modal.modeset import Invariants, ModeSet, family_kind
+from fem_impact.modal.modeset import Invariants, ModeSet, check_length_family, family_kind
 
 NEWTON_ITERATIONS = 60
 
@@ -144,7 +144,7 @@ def analytic_modes(family: str, count: int, length: float) -> ModeSet:
     Families: 'bar-free-free' (cos), 'bar-clamped-free' (sin), 'beam-pinned-free'
     (articulated–free), 'beam-cantilever' (clamped–free), 'beam-free-free'.
     """
-    family_kind(family)
+    check_length_family(family, "analytic_modes")
     if not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
     if not length > 0:

@@ -53,7 +53,7 @@ from fem_impact.modal.fe_assembly import (assemble, constant, element_degree, he
 from fem_impact.modal.fe_eigen import lowest_eigenpairs, refine, split_rigid
 from fem_impact.modal.fe_eval import PiecewisePolynomial
 from fem_impact.modal.fe_mesh import graded_line, read_line_mesh, uniform_line  # noqa: F401 (re-export)
-from fem_impact.modal.modeset import Invariants, ModeSet, family_kind, gauss_rule
+from fem_impact.modal.modeset import Invariants, ModeSet, check_length_family, gauss_rule
 
 ELEMENTS_PER_MODE = 24
 MIN_ELEMENTS = 64
@@ -137,7 +137,7 @@ def fe_solution(family: str, count: int, length: float, element=None, elements=N
 
     solver: 'auto' (dense up to modal.fe_eigen.DENSE_MAX_DOFS free DOFs), 'dense', 'sparse'.
     """
-    family_kind(family)
+    check_length_family(family, "fe_modes")
     count = _check_count(count)
     if isinstance(length, bool) or not np.isscalar(length) or not float(length) > 0:
         raise ValueError(f"length must be a positive number (m), got {length!r}")

@@ -22,8 +22,10 @@ import numpy as np
 
 AXIAL_FAMILIES = ("bar-free-free", "bar-clamped-free")
 BENDING_FAMILIES = ("beam-pinned-free", "beam-cantilever", "beam-free-free")
+FAMILIES = AXIAL_FAMILIES + BENDING_FAMILIES                 # set by the length alone
+# Timoshenko beams (modal.timoshenko, modal.fe_timoshenko) also need r = √(I/A) and E/(κG)
 TIMOSHENKO_FAMILIES = ("timoshenko-pinned-free", "timoshenko-cantilever", "timoshenko-free-free")
-FAMILIES = AXIAL_FAMILIES + BENDING_FAMILIES + TIMOSHENKO_FAMILIES
+ALL_FAMILIES = FAMILIES + TIMOSHENKO_FAMILIES
 MASS_MATRICES = ("consistent", "blended")       # FE mass matrices (fe_assembly)
 
 
@@ -33,7 +35,16 @@ def family_kind(family: str) -> str:
         return "axial"
     if family in BENDING_FAMILIES or family in TIMOSHENKO_FAMILIES:
         return "bending"
-    raise ValueError(f"unknown mode family {family!r}: use one of {', '.join(FAMILIES)}")
+    raise ValueError(f"unknown mode family {family!r}: use one of {', '.join(ALL_FAMILIES)}")
+
+
+def check_length_family(family: str, function: str) -> None:
+    """ValueError unless `family` is set by the length alone (not a Timoshenko family)."""
+    if family in TIMOSHENKO_FAMILIES:
+        raise ValueError(f"{family!r} needs the radius of gyration and E/(κG): use "
+                         f"modal.timoshenko.timoshenko_modes or modal.fe_timoshenko."
+                         f"fe_timoshenko_modes, not {function}")
+    family_kind(family)
 
 
 @dataclass(frozen=True)

@@ -67,7 +67,7 @@ def _factor(bw, bp, a):
     for basis, shift, values in (
             (bp, bw.N, lambda b: b[0].grad[0] * root),                      # ψ'
             (bw, 0, lambda b: np.sqrt(a) * b[0].grad[0] * root),            # √a w'
-            (bp, bw.N, lambda b: -np.sqrt(a) * b[0].value * root)):         # −√a ψ
+            (bp, bw.N, lambda b: -np.sqrt(a) * np.asarray(b[0]) * root)):         # −√a ψ
         r = np.broadcast_to(rows_pts, (basis.Nbfun, ne, nq))
         c = np.broadcast_to(basis.element_dofs[:, :, None], (basis.Nbfun, ne, nq)) + shift
         blocks.append((np.array([values(b) for b in basis.basis]).ravel(), r.ravel(), c.ravel()))

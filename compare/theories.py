@@ -72,6 +72,24 @@ def theory_study(scene_name: str = "transverse-free", counts=(10, 20, 30), scale
     return runs
 
 
+def richardson_inverse_n(n1: int, e1: float, n2: int, e2: float) -> float:
+    """e∞ from e(n) ≈ e∞ − C/n at two mode counts: the Timoshenko pendulum's e converges
+    like 1/n (its shear-dominated modes add point compliance φ(L1)²/ω² ∝ 1/n²)."""
+    return (n2 * e2 - n1 * e1) / (n2 - n1)
+
+
+def converged_e(scene_name: str, theory: str, scale: float = 1.0, counts=(160, 320),
+                rtol=1e-8) -> dict:
+    """e extrapolated in the mode count: EB (converges like n⁻³ or faster) takes the larger
+    count as is; Timoshenko is Richardson-extrapolated in 1/n over the two `counts`. Returns
+    {'e', 'e_by_count', 'wall_time_s' (the sum), 'slenderness'}."""
+    runs = [theory_run(scene_name, theory, n, scale, rtol) for n in counts]
+    e = runs[-1].e if theory == "euler-bernoulli" else richardson_inverse_n(
+        runs[-2].count, runs[-2].e, runs[-1].count, runs[-1].e)
+    return {"e": e, "e_by_count": {r.count: r.e for r in runs},
+            "wall_time_s": sum(r.wall_time_s for r in runs), "slenderness": runs[0].slenderness}
+
+
 def eb_limit_exponent(runs) -> float:
     """Slope of log|e_T − e_EB| against log(r/L) over the scales of the largest count."""
     count = max(r.count for r in runs)

@@ -21,7 +21,9 @@ def format_result(result) -> str:
     if d["effects_omitted"]:
         lines.append(f"  effects switched off: {', '.join(d['effects_omitted'])}")
     for name, modes in d["modes"].items():
-        lines.append(f"  {name}: " + "; ".join(f"{m['count']} {m['source']} {m['family']} modes" for m in modes))
+        lines.append(f"  {name}: " + "; ".join(
+            f"{m['count']} {m['source']} {m['family']} modes, ω {m['frequencies_rad_s'][0]:.4g}"
+            f"..{m['frequencies_rad_s'][-1]:.4g} rad/s" for m in modes))
     lines.append("  body            velocity before [vx, vy, ω]      rigid-equivalent after          reference after")
     for name, b in d["bodies"].items():
         lines.append(f"  {name:<15} {_vec(b['velocity_before']):<32} {_vec(b['velocity_after']):<31} "

@@ -1,0 +1,47 @@
+"""End to end: a scene run under another theory with --set, and `fem-impact modes` on a
+Timoshenko family."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.example
+CLI = [sys.executable, "-m", "fem_impact.cli"]
+
+
+def _cli(*args):
+    return subprocess.run(CLI + list(args), capture_output=True, text=True, timeout=300)
+
+
+def test_run_under_timoshenko_lists_its_frequencies():
+    out = _cli("run", "transverse-free", "--json", "--set", 'bodies.beam.theory="timoshenko"',
+               "--set", "bodies.beam.modes.count=6", "--set", "solver.jit=false")
+    assert out.returncode == 0, out.stderr
+    beam = json.loads(out.stdout)["modes"]["beam"][0]
+    assert beam["family"] == "timoshenko-pinned-free" and beam["theory"] == "timoshenko"
+    omega = beam["frequencies_rad_s"]
+    assert len(omega) == 6 and all(a < b for a, b in zip(omega, omega[1:]))
+    # below the Euler–Bernoulli first frequency (1.065e4 rad/s): shear and rotary inertia
+    assert 1.0e4 < omega[0] < 1.065e4
+
+
+def test_modes_command_on_a_timoshenko_family():
+    out = _cli("modes", "timoshenko-cantilever", "--count", "4", "--slenderness", "10", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["slenderness"] == 10.0 and len(report["frequency_errors"]) == 4
+    assert report["frequency_error_max"] < 1e-7
+    table = _cli("modes", "timoshenko-free-free", "--count", "3")
+    assert table.returncode == 0 and "P4/P3" in table.stdout and "expected 6" in table.stdout
+
+
+@pytest.mark.parametrize("args, words", [
+    (["run", "transverse-free", "--set", 'bodies.beam.theory="plane-stress"'], "bodies.beam.theory"),
+    (["modes", "timoshenko-cantilever", "--element", "hermite"], "--element"),
+    (["modes", "timoshenko-cantilever", "--slenderness", "0.1"], "--slenderness"),
+])
+def test_bad_theory_input_exits_2(args, words):
+    out = _cli(*args)
+    assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr

@@ -45,3 +45,17 @@ def test_modes_command_on_a_timoshenko_family():
 def test_bad_theory_input_exits_2(args, words):
     out = _cli(*args)
     assert out.returncode == 2 and words in out.stderr and "Traceback" not in out.stderr
+
+
+@pytest.mark.timeout(300)
+def test_theory_benchmark_quick_prints_its_sections():
+    import os
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root)}          # this checkout's fem_impact
+    out = subprocess.run([sys.executable, str(root / "benchmarks" / "theory_timing.py"), "--quick"],
+                         capture_output=True, text=True, timeout=280, env=env)
+    assert out.returncode == 0, out.stderr
+    for words in ("e against the mode count", "against slenderness", "converged mode count",
+                  "direct FE"):
+        assert words in out.stdout

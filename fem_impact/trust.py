@@ -7,6 +7,13 @@
   end up with a small share (≤ 1 %) of the vibration energy: more means the truncated ones
   would have taken a part too. Either way the result names the count that would resolve
   the contact (the family's wavenumbers extrapolated to a period of t_H/4).
+* **Point compliance left out (Timoshenko sets).** Under Timoshenko theory the modes' share
+  wᵢ(x_c)²/kᵢ of the static point compliance at the contact falls like 1/i² (shear-dominated
+  modes, ω ∝ i; EB: 1/i⁴), and e converges like 1/n in the mode count
+  (docs/timoshenko.md §6). The omitted share is estimated as n times the mean term of the
+  top tenth of the modes, relative to the kept sum; above TRUNCATED_COMPLIANCE the result
+  says so. (Pendulum: estimated 1.3 % at 30 modes, where e is 6.7e-3 below e∞; 0.3 % at
+  320, 6.2e-4 below.)
 * **Energy balance.** An energy error above 100 × rtol means the integration did not meet
   its tolerance (docs/kernel.md §3 states what the methods reach); e is then suspect too.
 
@@ -27,6 +34,7 @@ from fem_impact.diagnostics import modal_rows
 
 PERIODS_PER_CONTACT = 4.0
 TOP_SHARE = 0.01
+TRUNCATED_COMPLIANCE = 1e-3
 ENERGY_TOLERANCE_FACTOR = 100.0
 # wavenumber βₙ ≈ (n + offset) π of each family for large n
 OFFSETS = {"bar-free-free": 0.0, "bar-clamped-free": -0.5, "beam-cantilever": -0.5,
@@ -52,6 +60,12 @@ def result_warnings(system, form, y_after, energy_error) -> tuple:
                            "vibration energy")
         out.append(f"the mode count does not resolve this contact: {' and '.join(reasons)}; "
                    f"modes that would: {counts}")
+    for name, share in omitted_compliance(system).items():
+        if share > TRUNCATED_COMPLIANCE:
+            out.append(f"{name}: the omitted Timoshenko modes hold about {100 * share:.2g} % of the "
+                       "point compliance at the contact; under Timoshenko theory e converges like "
+                       "1/n in the mode count (docs/timoshenko.md §6): run n and 2n modes and "
+                       "extrapolate, e∞ ≈ 2e(2n) − e(n)")
     limit = max(ENERGY_TOLERANCE_FACTOR * system.scene.solver.rtol, 1e-12)
     if energy_error > limit:
         out.append(f"energy error {energy_error:.2g} exceeds {ENERGY_TOLERANCE_FACTOR:g} × rtol = "
@@ -80,6 +94,28 @@ def modes_needed(system, contact_time):
             need += max(count if w[-1] >= target else 0,
                         int(math.ceil(_mode_index(modes, beta_needed))))
         out[model.name] = (have, need)
+    return out
+
+
+def omitted_compliance(system) -> dict:
+    """Per contact side on a Timoshenko set: estimated share of the point compliance at the
+    contact point held by the omitted modes (module docstring)."""
+    out = {}
+    for contact in system.contacts:
+        for side in (contact.a, contact.b):
+            model = system.models[side.body] if side.body is not None else None
+            if side.shape is None or not isinstance(model, FlexibleModel):
+                continue
+            start = 0
+            for modes, kind in zip(model.modes, model.kinds):
+                sl = slice(start, start + modes.count)
+                start += modes.count
+                if modes.theory != "timoshenko":
+                    continue
+                terms = side.shape[1, sl] ** 2 / model.k_diag[sl]
+                n = modes.count
+                tail = n * terms[int(0.9 * n):].mean()
+                out[f"{model.name} at x = {side.material:g} m"] = float(tail / terms.sum())
     return out
 
 

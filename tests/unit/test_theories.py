@@ -120,3 +120,14 @@ def test_frequencies_listed_per_mode_set_under_timoshenko():
     assert np.allclose(axial, i * np.pi / body.length * math.sqrt(body.youngs_modulus / body.density),
                        rtol=1e-13)
     assert len(bending) == 4 and model.modes[0].theory == "timoshenko"
+
+
+def test_truncated_timoshenko_compliance_is_flagged():
+    # 10 modes: the omitted modes hold ~1.7 % of the point compliance (e is 1.5e-2 below e∞)
+    result = simulate(load_scene("transverse-free", {"bodies.beam.theory": "timoshenko",
+                                                     "bodies.beam.modes.count": 10,
+                                                     "solver.jit": False}))
+    (warning,) = [w for w in result.warnings if "point compliance" in w]
+    assert "1/n" in warning and "beam at x = 0.19 m" in warning
+    share = float(warning.split("about ")[1].split(" %")[0])
+    assert 0.5 < share < 5.0

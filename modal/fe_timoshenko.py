@@ -30,7 +30,7 @@ from skfem.helpers import grad
 from fem_impact.modal.fe_eigen import lowest_eigenpairs, refine, split_rigid
 from fem_impact.modal.fe_eval import PiecewisePolynomial
 from fem_impact.modal.fe_mesh import uniform_line
-from fem_impact.modal.modeset import TIMOSHENKO_FAMILIES, Invariants, ModeSet, gauss_rule
+from fem_impact.modal.modeset import Invariants, ModeSet, gauss_rule
 
 DEFAULT_DEGREE = 3            # ψ in P3, w in P4
 ELEMENTS_PER_MODE = 6

@@ -59,3 +59,16 @@ def test_theory_benchmark_quick_prints_its_sections():
     for words in ("e against the mode count", "against slenderness", "converged mode count",
                   "direct FE"):
         assert words in out.stdout
+
+
+def test_modes_command_on_a_scene_under_timoshenko(tmp_path):
+    from fem_impact.scene_text import builtin_scene_text
+    text = builtin_scene_text("transverse-free").replace(
+        "[bodies.beam]", '[bodies.beam]\ntheory = "timoshenko"')
+    path = tmp_path / "thick.toml"
+    path.write_text(text)
+    out = _cli("modes", str(path), "--count", "3", "--json")
+    assert out.returncode == 0, out.stderr
+    report = json.loads(out.stdout)
+    assert report["family"] == "timoshenko-pinned-free"
+    assert abs(report["slenderness"] - 0.25 / (2.1e-8 / 1.92e-4) ** 0.5) < 1e-9

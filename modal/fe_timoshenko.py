@@ -52,7 +52,8 @@ def _slope_value(u, v, w):
     return grad(u)[0] * v
 
 
-def _bases(mesh, degree):
+def line_bases(mesh, degree):
+    """(w basis P_(degree+1), ψ basis P_degree) on a line mesh, quadrature exact for M, K."""
     order = 2 * (degree + 1)
     return (CellBasis(mesh, ElementLinePp(degree + 1), intorder=order),
             CellBasis(mesh, ElementLinePp(degree), intorder=order))
@@ -98,18 +99,40 @@ def _held(bw, bp, family):
     return np.concatenate([w0, bw.N + np.asarray(bp.get_dofs(at0).all())])
 
 
+def rigid_field(bw, bp, w, psi):
+    """DOF vector of the field (w(x), ψ = psi constant); L2 projection, exact for the
+    polynomials used here (1, x)."""
+    return np.concatenate([bw.project(lambda x: w(x[0])), bp.project(lambda x: psi + 0.0 * x[0])])
+
+
+TRANSLATION = (lambda x: 1.0 + 0.0 * x, 0.0)
+ROTATION = (lambda x: x, 1.0)                  # about x = 0: no shear strain
+
+
 def _rigid(bw, bp, family, length, M):
     """Rigid fields (w, ψ): translation (1, 0); rotation about x0, (x − x0, 1); M-orthonormal."""
-    fields = {"timoshenko-free-free": [(lambda x: 1.0 + 0 * x, 0.0),
-                                       (lambda x: x - 0.5 * length, 1.0)],
-              "timoshenko-pinned-free": [(lambda x: x, 1.0)]}.get(family, [])
+    fields = {"timoshenko-free-free": [TRANSLATION, (lambda x: x - 0.5 * length, 1.0)],
+              "timoshenko-pinned-free": [ROTATION]}.get(family, [])
     cols = []
     for f, psi in fields:
-        r = np.concatenate([bw.project(lambda x: f(x[0])), bp.project(lambda x: psi + 0 * x[0])])
+        r = rigid_field(bw, bp, f, psi)
         for q in cols:
             r = r - q * (q @ (M @ r)) / length
         cols.append(r / np.sqrt(r @ (M @ r) / length))
     return np.array(cols).T.reshape(bw.N + bp.N, len(cols))
+
+
+def _evaluators(bw, bp, phi, degree):
+    return (PiecewisePolynomial(bw, phi[:bw.N], degree + 1, ElementLinePp(degree + 1)),
+            PiecewisePolynomial(bp, phi[bw.N:], degree, ElementLinePp(degree)))
+
+
+def _signs(w_eval, p_eval, reference, r2):
+    """±1 per mode making the Timoshenko-mass overlap with the analytic mode positive."""
+    x, wq = gauss_rule(reference.length, 4 * reference.wavenumbers[-1])
+    overlap = np.einsum("ij,ij->i", w_eval(x) * wq, reference.shape(x)) \
+        + r2 * np.einsum("ij,ij->i", p_eval(x) * wq, reference.section_rotation(x))
+    return np.where(overlap < 0.0, -1.0, 1.0)
 
 
 def fe_timoshenko_modes(family: str, count: int, length: float, radius_of_gyration: float,
@@ -117,10 +140,10 @@ def fe_timoshenko_modes(family: str, count: int, length: float, radius_of_gyrati
                         solver: str = "auto") -> ModeSet:
     """The first `count` FE modes (P_(degree+1) w / P_degree ψ on a uniform mesh of
     `elements`, default max(32, 6·count)); normalised and sign-aligned like the analytic ones."""
-    from fem_impact.modal.timoshenko import _check, timoshenko_modes
-    _check(family, radius_of_gyration, shear_ratio, length)
+    from fem_impact.modal.timoshenko import check_parameters, timoshenko_modes
+    check_parameters(family, radius_of_gyration, shear_ratio, length)
     ne = max(32, ELEMENTS_PER_MODE * count) if elements is None else int(elements)
-    bw, bp = _bases(uniform_line(length, ne), degree)
+    bw, bp = line_bases(uniform_line(length, ne), degree)
     r2 = radius_of_gyration ** 2
     a = 1.0 / (shear_ratio * r2)
     M, K = assemble(bw, bp, r2, a)
@@ -137,21 +160,13 @@ def fe_timoshenko_modes(family: str, count: int, length: float, radius_of_gyrati
     full[free] = vec
     elastic, _ = split_rigid(full, R, M, length)
     lam, phi = refine(elastic, G, M, length)
-    w_eval = PiecewisePolynomial(bw, phi[:bw.N], degree + 1, ElementLinePp(degree + 1))
-    p_eval = PiecewisePolynomial(bp, phi[bw.N:], degree, ElementLinePp(degree))
     reference = timoshenko_modes(family, count, length, radius_of_gyration, shear_ratio)
-    x, wq = gauss_rule(length, 4 * reference.wavenumbers[-1])
-    overlap = np.einsum("ij,ij->i", w_eval(x) * wq, reference.shape(x)) \
-        + r2 * np.einsum("ij,ij->i", p_eval(x) * wq, reference.section_rotation(x))
-    signs = np.where(overlap < 0.0, -1.0, 1.0)
-    phi = phi * signs
-    w_eval = PiecewisePolynomial(bw, phi[:bw.N], degree + 1, ElementLinePp(degree + 1))
-    p_eval = PiecewisePolynomial(bp, phi[bw.N:], degree, ElementLinePp(degree))
-    one = np.concatenate([bw.project(lambda x: 1.0 + 0 * x[0]), np.zeros(bp.N)])
-    rot = np.concatenate([bw.project(lambda x: x[0]), bp.project(lambda x: 1.0 + 0 * x[0])])
+    phi = phi * _signs(*_evaluators(bw, bp, phi, degree), reference, r2)
+    w_eval, p_eval = _evaluators(bw, bp, phi, degree)
     strain = G @ phi
-    invariants = Invariants(phi.T @ (M @ one), phi.T @ (M @ rot), phi.T @ (M @ phi),
-                            strain.T @ strain)
+    invariants = Invariants(phi.T @ (M @ rigid_field(bw, bp, *TRANSLATION)),
+                            phi.T @ (M @ rigid_field(bw, bp, *ROTATION)),    # ∫x w + r²∫ψ
+                            phi.T @ (M @ phi), strain.T @ strain)
     beta = length * np.abs(lam) ** 0.25
     return ModeSet(family, float(length), beta, invariants, w_eval, "fe",
                    f"FE {family}, {count} modes, P{degree + 1}/P{degree} x {ne} elements, "

@@ -19,7 +19,10 @@ for αL > EXPONENTIAL_FROM they are replaced by the decaying exponentials e^(α(
 which changes the boundary determinant by the negative factor −e^(αL)/(2α) only (its sign
 is flipped back), so nothing overflows for hundreds of modes. Roots: sign changes of the
 row-scaled 4×4 boundary determinant on a grid fine in the phase L(b + a)/π (a = √(−s₊) above
-ω_c; about one root per unit phase), refined by brentq.
+ω_c; about one root per unit phase), refined locally where |det| dips without a sign change,
+then by brentq. Free–free modes are solved on the half beam (guided or pinned at the
+midpoint) and mirrored: their symmetric and antisymmetric spectra cross, and a crossing is
+a double zero with no sign change (docs/timoshenko.md §3).
 
 Wavenumbers β are defined as for Euler–Bernoulli beams, ω = (β/L)²√(EI/ρA), so
 `ModeSet.natural_frequencies(EI, ρA)` holds unchanged. Normalisation: the Timoshenko mass,
@@ -57,7 +60,8 @@ def shear_coefficient(section: str, poisson_ratio: float) -> float:
     raise ValueError(f"unknown section {section!r}: use 'rectangle' or 'circle'")
 
 
-def _check(family, radius_of_gyration, shear_ratio, length):
+def check_parameters(family, radius_of_gyration, shear_ratio, length):
+    """ValueError unless family is a Timoshenko family and r, e, L are positive."""
     if family not in TIMOSHENKO_FAMILIES:
         raise ValueError(f"unknown Timoshenko family {family!r}: use one of "
                          f"{', '.join(TIMOSHENKO_FAMILIES)}")
@@ -174,11 +178,9 @@ def _roots(left, count, rho, e):
                               xtol=1e-300, rtol=1e-15, maxiter=200)
                        for lo, hi in _sign_changes(left, grid, rho, e))
         roots = [z for z in roots if _is_root(left, z, rho, e)]
-        if len(roots) >= count or phase_[-1] < top:
-            if len(roots) < count:
-                raise RuntimeError(f"found {len(roots)} of {count} Timoshenko roots")
+        if len(roots) >= count:
             return np.array(roots[:count])
-        top *= 2.0
+        top *= 2.0                      # about one root per unit phase: rarely needed
 
 
 def _is_root(left, beta, rho, e):
@@ -280,7 +282,7 @@ def timoshenko_modes(family: str, count: int, length: float, radius_of_gyration:
     coupling m_θf/ρA, rotary part included), gram ∫(w w + r² ψ ψ) = L·I, stiffness_gram
     ∫ψ'ψ' + ∫(w'−ψ)(w'−ψ)/(e r²) = L (β/L)⁴ I (per unit EI).
     """
-    _check(family, radius_of_gyration, shear_ratio, length)
+    check_parameters(family, radius_of_gyration, shear_ratio, length)
     if not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
     rho, e = radius_of_gyration / length, float(shear_ratio)

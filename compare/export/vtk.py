@@ -109,6 +109,12 @@ def mode_arrays(modes, x, scale):
         for i in range(modes.count):
             data[f"slope_mode_{i + 1}"] = dphi[i].copy()
             data[f"curvature_mode_{i + 1}"] = ddphi[i].copy()
+    if getattr(modes, "rotation", None) is not None:      # Timoshenko: ψ, its gradient, shear
+        psi, dpsi = modes.section_rotation(x, 0), modes.section_rotation(x, 1)
+        for i in range(modes.count):
+            data[f"section_rotation_mode_{i + 1}"] = psi[i].copy()
+            data[f"bending_curvature_mode_{i + 1}"] = dpsi[i].copy()
+            data[f"shear_strain_mode_{i + 1}"] = dphi[i] - psi[i]
     return data
 
 

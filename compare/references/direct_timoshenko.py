@@ -17,7 +17,7 @@ from skfem import MeshLine
 from fem_impact.compare.references.direct_fe import DEFAULT_TIME_STEP, _check_step, _run
 from fem_impact.compare.references.fe_matrices import FEModel, _inertia_relief_compliance
 from fem_impact.compare.references.problems import PendulumImpact
-from fem_impact.modal.fe_timoshenko import DEFAULT_DEGREE, _bases, assemble
+from fem_impact.modal.fe_timoshenko import DEFAULT_DEGREE, ROTATION, rigid_field, assemble, line_bases
 
 
 def _nodes(length, l1, elements):
@@ -36,7 +36,7 @@ def timoshenko_beam_model(problem: PendulumImpact, elements: int, shear_ratio: f
     if l1 >= length:
         raise ValueError("the Timoshenko reference needs the stop inside the beam (L1 < L)")
     inner, nodes = _nodes(length, l1, elements)
-    bw, bp = _bases(MeshLine(nodes), degree)
+    bw, bp = line_bases(MeshLine(nodes), degree)
     r2 = problem.second_moment / problem.area
     ei = problem.youngs_modulus * problem.second_moment
     m_unit, k_unit = assemble(bw, bp, r2, 1.0 / (shear_ratio * r2))
@@ -50,8 +50,7 @@ def timoshenko_beam_model(problem: PendulumImpact, elements: int, shear_ratio: f
     contact = int(index[at_stop[0]])
     load = np.zeros(free.size)
     load[contact] = -1.0                                 # the stop pushes the beam back
-    rotation = np.concatenate([bw.project(lambda x: x[0]), bp.project(lambda x: 1.0 + 0 * x[0])])
-    rigid = rotation[free]
+    rigid = rigid_field(bw, bp, *ROTATION)[free]
     compliance = _inertia_relief_compliance(mass, stiffness, rigid, contact)
     return FEModel(mass, stiffness, load, rigid, float(rigid @ (mass @ rigid)),
                    np.arange(free.size), contact, problem.angular_speed * rigid, compliance)

@@ -126,3 +126,14 @@ def test_length_only_constructors_refuse_timoshenko_families():
     for make in (analytic_modes, fe_modes):
         with pytest.raises(ValueError, match="radius of gyration"):
             make("timoshenko-cantilever", 3, L)
+
+
+def test_vtk_mode_arrays_carry_rotation_and_shear():
+    from fem_impact.compare.export.vtk import mode_arrays
+    modes = timoshenko_modes("timoshenko-cantilever", 3, L, L / 10, E_KG)
+    x = np.linspace(0, L, 11)
+    data = mode_arrays(modes, x, 0.1)
+    assert np.allclose(data["section_rotation_mode_2"], modes.section_rotation(x)[1])
+    assert np.allclose(data["shear_strain_mode_3"],
+                       modes.shape(x, 1)[2] - modes.section_rotation(x)[2])
+    assert "bending_curvature_mode_1" in data and "curvature_mode_1" in data

@@ -133,6 +133,13 @@ def _timoshenko_options(args, spec):
             "shear_ratio": 2.0 * (1.0 + nu) / kappa}
 
 
+def _no_timoshenko_options(args, family):
+    for option in ("slenderness", "poisson", "section", "shear_coefficient"):
+        if getattr(args, option) is not None:
+            raise ValueError(f"--{option.replace('_', '-')} applies to Timoshenko families only "
+                             f"({family!r} is not one)")
+
+
 def _check_limits(args):
     """--count, --length and --elements within the limits a scene has (fem_impact.fields),
     with the same messages; SceneError (a ValueError) naming the option otherwise."""
@@ -182,6 +189,7 @@ def run_modes(args) -> int:
                                                spec["radius_of_gyration"], spec["shear_ratio"],
                                                spec["elements"])
                 else:
+                    _no_timoshenko_options(args, spec["family"])
                     report = family_report(spec["family"], spec["count"], spec["length"],
                                            spec["element"], spec["elements"], spec["mesh"],
                                            mass=spec["mass"])

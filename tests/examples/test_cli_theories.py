@@ -41,6 +41,7 @@ def test_modes_command_on_a_timoshenko_family():
     (["run", "transverse-free", "--set", 'bodies.beam.theory="plane-stress"'], "bodies.beam.theory"),
     (["modes", "timoshenko-cantilever", "--element", "hermite"], "--element"),
     (["modes", "timoshenko-cantilever", "--slenderness", "0.1"], "--slenderness"),
+    (["modes", "beam-cantilever", "--slenderness", "10"], "--slenderness"),
 ])
 def test_bad_theory_input_exits_2(args, words):
     out = _cli(*args)

@@ -168,7 +168,7 @@ def build_parser(plugins=True) -> argparse.ArgumentParser:
                      "energy error above its tolerance)")
     run.set_defaults(handler=run_command)
     paper = sub.add_parser("paper", help="the paper's reported figures beside ours")
-    paper.add_argument("--json", action="store_true")
+    paper.add_argument("--json", action="store_true", help="print the rows as a JSON list")
     paper.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                        help="override a field in all four paper scenes (e.g. solver.rtol=1e-10; "
                             "the axial body is 'rod', the transverse one 'beam')")

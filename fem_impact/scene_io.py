@@ -11,9 +11,10 @@ from pathlib import Path
 
 from fem_impact.modal import FAMILIES, MASS_MATRICES
 from fem_impact import fields as f
+from fem_impact import scene_schema as schema
 from fem_impact.errors import SceneError
 from fem_impact.contact import effective_modulus, hertz_stiffness
-from fem_impact.laws.parameters import LAW_KEYS, law_fields
+from fem_impact.laws.parameters import law_fields
 from fem_impact.scene_text import (apply_overrides, builtin_scene_text, builtin_scenes,  # noqa: F401
                                    parse_override, parse_toml, read_scene_table)
 from fem_impact.scene import (DEFAULT_RTOL, EFFECTS, MODAL_METHOD, SCIPY_METHODS, Contact,
@@ -21,17 +22,12 @@ from fem_impact.scene import (DEFAULT_RTOL, EFFECTS, MODAL_METHOD, SCIPY_METHODS
 
 GROUND = "ground"
 MAX_MODES, MAX_ELEMENTS = f.MAX_MODES, f.MAX_ELEMENTS      # kept here for older imports
-_MODE_KEYS = {"family", "count", "source", "damping_ratio", "element", "elements", "mesh",
-              "mass"}
-_COMMON = {"kind", "position", "angle", "velocity", "angular_velocity", "held",
-           "youngs_modulus", "poisson_ratio", "mass", "moment_of_inertia", "description"}
-_RIGID_KEYS = _COMMON
-_FLEX_KEYS = _COMMON | {"length", "area", "density", "second_moment_of_area", "modes",
-                        "axial_modes"}
-_CONTACT_KEYS = {"bodies", "normal", "stiffness", "radius", "position", "surface",
-                 "ground_point", "ground_youngs_modulus", "ground_poisson_ratio",
-                 "description"} | LAW_KEYS
-_TOP_KEYS = {"name", "description", "bodies", "contacts", "gravity", "effects", "solver"}
+# What each table may hold: fem_impact.scene_schema (also the documentation's reference)
+_MODE_KEYS = schema.keys(schema.MODES)
+_RIGID_KEYS = schema.keys(schema.RIGID_BODY)
+_FLEX_KEYS = schema.keys(schema.FLEXIBLE_BODY)
+_CONTACT_KEYS = schema.keys(schema.CONTACT)
+_TOP_KEYS = schema.keys(schema.TOP)
 
 
 def load_scene(name_or_path, overrides=None) -> Scene:
@@ -63,7 +59,7 @@ def scene_from_table(table: dict, source: str = "", default_name: str = "scene")
     contacts = {f.table_name(name, "contacts"): _contact(name, t, bodies)
                 for name, t in contacts_t.items()}
     effects_t = table.get("effects", {})
-    f.check_keys(effects_t, set(EFFECTS), "effects")
+    f.check_keys(effects_t, schema.keys(schema.EFFECTS), "effects")
     effects = {k: f.switch(effects_t.get(k, "auto"), f"effects.{k}") for k in EFFECTS}
     return Scene(
         name=f.string(table.get("name", default_name), "name"),
@@ -75,7 +71,7 @@ def scene_from_table(table: dict, source: str = "", default_name: str = "scene")
 
 
 def _solver(t: dict) -> SolverSpec:
-    f.check_keys(t, {"method", "rtol", "time_limit", "max_step", "jit", "max_steps"}, "solver")
+    f.check_keys(t, schema.keys(schema.SOLVER), "solver")
     opt = lambda k: None if t.get(k) is None else f.number(t[k], f"solver.{k}", positive=True)
     method = f.choice(t.get("method", MODAL_METHOD), "solver.method", (MODAL_METHOD,) + SCIPY_METHODS)
     rtol = f.number(t.get("rtol", DEFAULT_RTOL.get(method, 1e-9)), "solver.rtol", positive=True)

@@ -43,6 +43,15 @@ def measure(args, out: Path) -> dict:
             "computed": sum(v["computed"] for k, v in cache.items() if k != "simulations")}
 
 
+def _kernel_condition() -> str:
+    """Whether the runs can use the compiled kernel: the timings depend on it."""
+    from fem_impact.kernel import jit
+    if not jit.numba_available():
+        return "numba not installed: every run interpreted"
+    state = "warm (loaded, not compiled)" if jit.cache_is_warm() else "cold (the first compiled run compiles it)"
+    return f"numba installed; compiled-kernel cache {state}"
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--full", action="store_true", help="also time the full report")
@@ -52,6 +61,7 @@ def main(argv=None) -> int:
     variants = [("--quick", ["--quick"])] + ([("", [])] if args.full else [])
     load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     print(f"{os.cpu_count()} cores, load average {load} (1, 5, 15 min) at the start")
+    print(_kernel_condition())
     print(f"{'fem-impact report':<34} {'wall (s)':>9} {'CPU (s)':>8}  simulated / runs, "
           "other items computed")
     with tempfile.TemporaryDirectory(prefix="report-timings-") as tmp:

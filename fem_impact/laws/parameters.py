@@ -11,13 +11,14 @@ import math
 import numpy as np
 
 from fem_impact import fields as f
+from fem_impact import scene_schema
 from fem_impact.errors import SceneError
 from fem_impact.laws import thornton, viscous
 from fem_impact.laws.dispatch import (HERTZ, HUNT_CROSSLEY, LANKARANI_NIKRAVESH, LAW_CODES,
                                       MEMORY_SIZE, PARAMS_SIZE, P_DAMPING, P_IMPACT_VELOCITY,
                                       P_RESTITUTION, P_STIFFNESS, THORNTON)
 
-LAW_KEYS = {"law", "damping", "restitution", "yield_pressure"}
+LAW_KEYS = scene_schema.keys(scene_schema.LAW)
 _VISCOUS = ("hunt-crossley", "lankarani-nikravesh")
 _DAMPING_FROM_E = {HUNT_CROSSLEY: viscous.hunt_crossley_damping,
                    LANKARANI_NIKRAVESH: viscous.lankarani_nikravesh_damping}

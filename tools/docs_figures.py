@@ -1,0 +1,66 @@
+"""Draw the README's two figures into docs/figures/ with the report's own figure code.
+
+    python tools/docs_figures.py [convergence|cost]   # from the repository root; both by default
+
+* docs/figures/convergence.png: e(n) of the paper's rod, free and rigid attachment,
+  analytic modes n = 1…200 at rtol 1e-8, extrapolated to n → ∞ (compare.convergence.study).
+* docs/figures/cost.png: |e − e_ref| against CPU time per run at 30 modes, the default
+  method against DOP853 over tolerances, e_ref from DOP853 at rtol 1e-12
+  (compare.convergence.cost.pareto, the report's "accuracy against CPU time").
+
+Conditions (printed too): the kernel interpreted (solver.jit = false, numba not used),
+BLAS pinned to one thread, CPU time by time.process_time, best of two repeats.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from fem_impact.compare.convergence import cost
+from fem_impact.compare.convergence.study import convergence_study
+from fem_impact.compare.report import figures
+
+OUT = Path("docs/figures")
+INTERPRETED = ["solver.jit=false"]
+
+
+def convergence(out: Path) -> list:
+    studies = [convergence_study(scene, n_max=200, overrides=INTERPRETED + ["solver.rtol=1e-8"],
+                                 progress=False) for scene in ("axial-free", "axial-rigid")]
+    out.write_bytes(figures.convergence_figure(studies))
+    return studies
+
+
+def accuracy_cost(out: Path) -> dict:
+    with cost.pinned_blas():
+        fronts = {scene: {f"{method} (interpreted)" if method == cost.MODAL else method: rows
+                          for (method, _), rows in cost.pareto(scene, (30,), (1e-4, 1e-6, 1e-8),
+                                                               jit=False).items()}
+                  for scene in ("axial-free", "transverse-free")}
+    out.write_bytes(figures.pareto_figure(fronts))
+    return fronts
+
+
+def main(which=("convergence", "cost")) -> int:
+    OUT.mkdir(parents=True, exist_ok=True)
+    if "convergence" in which:
+        print("e(n), analytic modes, rtol 1e-8, kernel interpreted (solver.jit=false):")
+        for s in convergence(OUT / "convergence.png"):
+            fit = s.extrapolation
+            print(f"  {s.label}: e(n={s.counts[-1]}) = {s.e[-1]:.9f}, e∞ = {fit.e_inf:.9f} "
+                  f"± {fit.error_estimate:.1e}, fitted p = {fit.rate:.2f}")
+        print(f"  wrote {OUT / 'convergence.png'}")
+    if "cost" in which:
+        print("|e − e_ref| and CPU time per run, 30 modes, kernel interpreted (solver.jit=false, "
+              "numba not used), BLAS on one thread, best of 2:")
+        for scene, methods in accuracy_cost(OUT / "cost.png").items():
+            for method, rows in methods.items():
+                cells = ", ".join(f"rtol {r[0]:.0e}: {r[2]:.1e} in {r[1] * 1e3:.0f} ms" for r in rows)
+                print(f"  {scene}, {method}: {cells}")
+        print(f"  wrote {OUT / 'cost.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(tuple(sys.argv[1:]) or ("convergence", "cost")))

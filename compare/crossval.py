@@ -23,6 +23,11 @@ __all__ = ["family_report", "fine_grid", "format_report", "frequency_errors",
            "invariant_errors", "mac_matrix", "shape_errors"]
 
 DERIVATIVES = ("value", "slope", "curvature")
+# What the columns of format_report's table are (also `fem-impact modes --help`).
+COLUMNS = ("columns: beta_fe, beta_an = wavenumber βL of the FE and the analytic mode; "
+           "freq err = |ω_fe/ω_an − 1|; MAC = modal assurance criterion of the pair (1: the "
+           "same shape); value, slope, curv = max |φ_fe − φ_an| / max |φ_an| of the mode "
+           "shape, its slope φ' and its curvature φ'' on a fine grid")
 
 
 def fine_grid(length: float, max_wavenumber: float, per_half_wave: int = 50,
@@ -126,6 +131,7 @@ def format_report(report: dict) -> str:
     mac = report["mac"]
     lines.append(f"max frequency error {report['frequency_error_max']:.2e}; MAC diagonal min "
                  f"{mac['diag_min']:.10f}, off-diagonal max {mac['offdiag_max']:.2e}")
+    lines.append(COLUMNS)
     inv = report["invariant_errors"]
     lines.append("invariant differences: " + ", ".join(f"{k} {v:.2e}" for k, v in inv.items()))
     rates = report["rates"]

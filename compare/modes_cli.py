@@ -24,7 +24,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "modes", help="cross-validate FE mode sets against the analytic families",
         description="Frequencies, MAC and shape errors of FE modes against the analytic "
-                    "family, and fitted convergence rates of the frequencies.")
+                    "family, and fitted convergence rates of the frequencies. A line under "
+                    "the table says what each column is (value, slope, curv: the largest "
+                    "error of the shape φ, of φ' and of φ'', relative to the analytic one's).")
     parser.add_argument("target", metavar="FAMILY|SCENE",
                         help=f"a mode family ({', '.join(FAMILIES)}), a built-in scene "
                              "(see `fem-impact scenes`) or a .toml scene file")

@@ -1,4 +1,4 @@
-"""Refresh the command outputs quoted in README.md.
+"""Refresh the command outputs quoted in README.md and the pages of docs/.
 
 Each block in the README written as
 
@@ -9,9 +9,15 @@ Each block in the README written as
 
 is replaced by what that command prints now, so the README's figures always come from
 running the code. A block written as `<!-- output-md: COMMAND -->` … `<!-- end output -->`
-takes the command's output as Markdown (tables). Run from the repository root: `python tools/readme_outputs.py`.
+takes the command's output as Markdown (tables). Run from the repository root:
+
+    python tools/readme_outputs.py                     # every block of README.md and docs/*.md
+    python tools/readme_outputs.py SUBSTRING ...       # only the blocks whose command contains one
+    python tools/readme_outputs.py --file docs/x.md    # one file (repeatable), all or SUBSTRING's
+    python tools/readme_outputs.py --list              # the files and commands, running nothing
 """
 
+import argparse
 import re
 import shlex
 import subprocess
@@ -42,7 +48,33 @@ def refresh(text: str, only=()) -> str:
     return BLOCK.sub(run, text)
 
 
+def quoted_files(root: Path = Path(".")) -> list:
+    """README.md and the Markdown pages of docs/ (outside its build folder)."""
+    return [root / "README.md"] + sorted(p for p in (root / "docs").glob("*.md"))
+
+
+def commands(text: str) -> list:
+    """The commands of the output blocks in `text`, in order."""
+    return [m["mdcmd"] if m["mdcmd"] is not None else m["cmd"] for m in BLOCK.finditer(text)]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("only", nargs="*", metavar="SUBSTRING")
+    parser.add_argument("--file", action="append", type=Path, help="only this file (repeatable)")
+    parser.add_argument("--list", action="store_true", help="list the blocks, run nothing")
+    args = parser.parse_args(argv)
+    for path in args.file or quoted_files():
+        text = path.read_text(encoding="utf-8")
+        if args.list:
+            for command in commands(text):
+                print(f"{path}: {command}")
+            continue
+        new = refresh(text, tuple(args.only))
+        if new != text:
+            path.write_text(new, encoding="utf-8")
+    return 0
+
+
 if __name__ == "__main__":
-    # python tools/readme_outputs.py [SUBSTRING ...]: only the blocks whose command contains one
-    path = Path("README.md")
-    path.write_text(refresh(path.read_text(), tuple(sys.argv[1:])))
+    sys.exit(main())

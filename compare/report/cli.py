@@ -24,7 +24,7 @@ def register(subparsers) -> argparse.ArgumentParser:
                     "extrapolated e∞, continuum references, time histories; HTML with "
                     "embedded figures and a Markdown twin. Needs the 'report' extra "
                     "(matplotlib, jinja2); renders need the 'render' extra (pyvista). "
-                    "Measured run times: README, section 'Is e converged'.")
+                    "Measured run times: docs/reports.md, section 'What it costs'.")
     parser.add_argument("scenes", nargs="*", metavar="SCENE",
                         help="built-in scene names or .toml files (default: axial-free "
                              "axial-rigid transverse-free transverse-rigid)")
@@ -33,8 +33,9 @@ def register(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--quick", action="store_true",
                         help="reduced sizes (fewer and smaller mode counts, coarser meshes): a "
                              "smoke test, not a validation")
-    parser.add_argument("--jobs", type=int, default=1, metavar="N",
-                        help="parallel simulation processes (default 1)")
+    parser.add_argument("--jobs", type=int, default=None, metavar="N",
+                        help="parallel simulation processes (default: the cores this "
+                             "process may use, as for `fem-impact sweep`)")
     parser.add_argument("--cache", default=None, metavar="FILE",
                         help="cache of runs and report artefacts to read and extend "
                              "(default DIR/runs.json); keyed by inputs and code, so an edit "
@@ -60,6 +61,9 @@ def run_report(args) -> int:
     from fem_impact.compare.report.deps import MissingDependency, require
     from fem_impact.errors import SceneError
 
+    from fem_impact.sweeps.backends import default_jobs
+    if args.jobs is None:
+        args.jobs = default_jobs()
     if args.jobs < 1:
         return _error("--jobs", f"must be a positive integer, got {args.jobs}")
     try:

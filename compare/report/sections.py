@@ -13,6 +13,7 @@ from fem_impact.compare.convergence.fit import LSQ_WINDOW
 from fem_impact.compare.report.document import Section
 from fem_impact.compare.report.format import (Details, Estimate, Figure, Heading, Paragraph,
                                               Table, number)
+from fem_impact.compare.report.summary import SMOKE_TEST, verdict_word
 from fem_impact.paper import FIGURES
 
 
@@ -108,7 +109,7 @@ def convergence_section(data) -> Section:
                            anchor="attachments"),
                    Table(("study A", "study B", "|Δe∞|", "err A + err B",
                           "within estimates", f"within {AGREEMENT_FLOOR:g}"), rows)]
-        blocks += [Paragraph(_verdict(a)) for a in data.agreements]
+        blocks += [Paragraph(_verdict(a, data.settings.quick)) for a in data.agreements]
     for kind in ("axial", "transverse"):
         group = [s for sd in data.scenes if sd.kind == kind for s in (sd.study, sd.fe_study)]
         if group:
@@ -145,8 +146,11 @@ def runs_appendix(data) -> Section:
     return Section("runs", "Appendix: every run", tuple(blocks))
 
 
-def _verdict(a):
-    if a["agree"]:
+def _verdict(a, quick=False):
+    if quick:
+        text = (f"{a['a']} and {a['b']}: |Δe∞| = {number(a['difference'], 2)}, combined error "
+                f"estimate {number(a['combined_error'], 2)} ({SMOKE_TEST}).")
+    elif a["agree"]:
         text = (f"{a['a']} and {a['b']}: yes, e∞ agree within their error estimates "
                 f"(|Δ| = {number(a['difference'], 2)} ≤ {number(a['combined_error'], 2)}).")
     else:
@@ -178,16 +182,16 @@ def continuum_section(data) -> Section:
                    Paragraph(f"Spread of e∞ over the routes: {number(table.spread, 3)} "
                              f"({'within' if table.within_floor else 'NOT within'} "
                              f"{AGREEMENT_FLOOR:g}). All pairs within their combined error "
-                             f"estimates: {'yes' if table.agree else 'no'}."),
+                             f"estimates: {verdict_word(data, table.agree, 'yes', 'no')}."),
                    Details(f"{kind}: every pair of routes ({len(pairs)})", (Table(
                        ("route A", "route B", "|Δe∞|", "err A + err B", "agree"), pairs),))]
-        blocks += _subset_verdicts(table)
+        blocks += _subset_verdicts(table, data)
     if not data.tables:
         blocks.append(Paragraph("No scene is one of the two reference problems."))
     return Section("continuum", "Continuum references: e∞ from every route", tuple(blocks))
 
 
-def _subset_verdicts(table):
+def _subset_verdicts(table, data):
     """Agreement of the routes without the rigid-attachment rows, and without the free."""
     out = []
     for left_out in ("rigid attachment", "free attachment"):
@@ -199,5 +203,5 @@ def _subset_verdicts(table):
         out.append(Paragraph(f"Without the {left_out} rows: spread "
                              f"{number(max(values) - min(values), 3)}; all pairs within their "
                              "combined estimates: "
-                             f"{'yes' if all(p['agree'] for p in pairs) else 'no'}."))
+                             f"{verdict_word(data, all(p['agree'] for p in pairs), 'yes', 'no')}."))
     return out

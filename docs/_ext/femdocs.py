@@ -168,12 +168,14 @@ LINK = re.compile(r"\]\((?![a-z]+:|#|/)(?P<target>[^)\s]+)\)")
 
 def _include_read(app, relative_path, parent_docname, content):
     """Links of an included file outside docs/ made relative to the including page."""
-    source = (Path(app.srcdir) / relative_path).resolve()
-    if Path(app.srcdir).resolve() in source.parents:
+    srcdir = os.path.abspath(app.srcdir)          # abspath, not resolve: keep symlinks
+    source = os.path.abspath(os.path.join(srcdir, relative_path))
+    if source.startswith(srcdir + os.sep):
         return
-    page_dir = (Path(app.srcdir) / parent_docname).parent.resolve()
+    page_dir = os.path.dirname(os.path.join(srcdir, parent_docname))
+
     def rebase(match):
-        target = (source.parent / match["target"]).resolve()
+        target = os.path.normpath(os.path.join(os.path.dirname(source), match["target"]))
         return "](" + os.path.relpath(target, page_dir) + ")"
     content[0] = LINK.sub(rebase, content[0])
 

@@ -8,6 +8,7 @@ two per worker, so a worker never waits while the parent writes rows.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import signal
 import threading
@@ -53,8 +54,29 @@ class Backend:
         if cancel and stop is not None:
             stop()
         self.executor.shutdown(wait=not cancel)
-        for closer in reversed(self.closers):
-            closer()
+        with quiet_worker_shutdown():
+            for closer in reversed(self.closers):
+                closer()
+
+
+# Closing a LocalCluster on a loaded machine makes its nannies log "Worker process still
+# alive after N s, killing" (distributed.nanny, WARNING) although every point is stored
+# by then: at shutdown that is no news, so it is held back there and only there.
+SHUTDOWN_LOGGERS = ("distributed.nanny",)
+
+
+@contextlib.contextmanager
+def quiet_worker_shutdown():
+    """Dask's nanny warnings below ERROR suppressed while the cluster closes."""
+    loggers = [logging.getLogger(name) for name in SHUTDOWN_LOGGERS]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.ERROR)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
 
 
 def _ignore_sigint():
@@ -137,8 +159,9 @@ def dask_backend(scheduler: str, jobs: int | None) -> Backend:
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT_S)
     except TimeoutError:
-        for closer in reversed(closers):
-            closer()
+        with quiet_worker_shutdown():
+            for closer in reversed(closers):
+                closer()
         raise SceneError("--scheduler", f"no Dask worker joined {scheduler!r} within "
                          f"{WORKER_WAIT_S:.0f} s; start one with `dask worker ADDRESS`") from None
     threads = sum(client.nthreads().values())

@@ -39,7 +39,8 @@ def register(subparsers):
     sweep.add_argument("--out", metavar="DIR", help="folder for results.csv, results.parquet "
                        "(with pyarrow) and sweep.toml (default sweep-SCENE)")
     sweep.add_argument("--jobs", type=int, metavar="N",
-                       help="local worker processes (default: the number of cores)")
+                       help="local worker processes (default: the cores this process may "
+                            "use, as for `fem-impact report`)")
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="run on a Dask cluster (tcp://host:8786), or 'local' for a "
                             "LocalCluster of --jobs processes (pip install 'fem-impact[dask]')")

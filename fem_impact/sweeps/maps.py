@@ -92,8 +92,48 @@ def map_csv_text(paths, axes, e) -> str:
     return buffer.getvalue()
 
 
-def _log(meta, path) -> bool:
-    return meta.get("vary", {}).get(path, {}).get("spacing") in ("logspace", "geomspace")
+DECADES = 2          # values over at least this many decades get a log axis
+MAX_TICKS = 12       # up to this many values, one tick at each
+
+
+def _log(meta, path, values) -> bool:
+    """A log axis for logspace/geomspace values, or positive values spanning decades."""
+    import numpy as np
+    if meta.get("vary", {}).get(path, {}).get("spacing") in ("logspace", "geomspace"):
+        return True
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    return values.size > 1 and values.min() > 0 and values.max() >= 10 ** DECADES * values.min()
+
+
+def cell_edges(values, log: bool = False):
+    """Edges of heat-map cells centred on the sorted grid `values`: midpoints between
+    neighbours (geometric midpoints on a log axis), the outer cells as wide as their
+    neighbour's half; a single value gets a cell of ±10 % (±0.5 decade on a log axis)."""
+    import numpy as np
+    v = np.asarray(values, dtype=float)
+    v = np.log10(v) if log else v
+    if v.size == 1:
+        half = 0.5 if log else (0.1 * abs(v[0]) or 0.5)
+        edges = np.array([v[0] - half, v[0] + half])
+    else:
+        mid = 0.5 * (v[1:] + v[:-1])
+        edges = np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+    return 10 ** edges if log else edges
+
+
+def _axis(ax, which: str, values, log: bool):
+    """Log scale where asked; a tick at each grid value when there are few of them."""
+    import numpy as np
+    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
+    axis = ax.xaxis if which == "x" else ax.yaxis
+    if log:
+        (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+    values = np.unique(np.asarray(values, dtype=float))
+    if 1 <= values.size <= MAX_TICKS:
+        axis.set_major_locator(FixedLocator(values))
+        axis.set_major_formatter(FixedFormatter([f"{v:g}" for v in values]))
+        axis.set_minor_locator(NullLocator())
 
 
 def figure(meta, columns, axes=None, e=None):
@@ -106,13 +146,15 @@ def figure(meta, columns, axes=None, e=None):
     ok = np.array([s == "ok" for s in columns["status"]])
     values = [np.asarray(columns[p], dtype=float) for p in paths]
     e_all = np.array([np.nan if v is None else v for v in columns["e"]], dtype=float)
+    logs = [_log(meta, p, v) for p, v in zip(paths, values)]
     if len(paths) == 1:
         order = np.argsort(values[0])
         x, y = values[0][order], np.where(ok, e_all, np.nan)[order]
         ax.plot(x, y, "o-", ms=3)
         ax.set_ylabel(E_LABEL)
-    elif axes is not None:
-        mesh = ax.pcolormesh(axes[1], axes[0], e, shading="nearest")
+    elif axes is not None:      # cells centred on the grid values, a tick at each value
+        mesh = ax.pcolormesh(cell_edges(axes[1], logs[1]), cell_edges(axes[0], logs[0]), e,
+                             shading="flat")
         fig.colorbar(mesh, ax=ax, label=E_LABEL)
         ax.set_ylabel(axis_label(paths[0]))
     else:
@@ -120,10 +162,16 @@ def figure(meta, columns, axes=None, e=None):
         fig.colorbar(points, ax=ax, label=E_LABEL)
         ax.set_ylabel(axis_label(paths[0]))
     ax.set_xlabel(axis_label(paths[-1]))
-    if _log(meta, paths[-1]):
-        ax.set_xscale("log")
-    if len(paths) == 2 and _log(meta, paths[0]):
-        ax.set_yscale("log")
+    grid = axes is not None or len(paths) == 1     # a sample's values are no grid to tick
+    if grid:
+        _axis(ax, "x", values[-1], logs[-1])
+        if len(paths) == 2:
+            _axis(ax, "y", values[0], logs[0])
+    else:
+        if logs[-1]:
+            ax.set_xscale("log")
+        if len(paths) == 2 and logs[0]:
+            ax.set_yscale("log")
     failed = int((~ok).sum())
     ax.set_title(f"{meta.get('scene', '')}: e over {len(ok)} points"
                  + (f" ({failed} failed)" if failed else ""), fontsize=10)

@@ -107,19 +107,41 @@ def paper_restitution_maps(scenes=None, *, out=None, **options) -> dict:
             for s in scenes}
 
 
-def restitution_maps_figure(maps_by_scene: dict, path) -> Path:
-    """A PNG of e against impact velocity (left) and contact position (right), one line
-    per scene; `maps_by_scene` {scene: restitution_maps(scene)}. Returns the file."""
+# Scenes can give the same curve (the pendulum's two attachments agree to ~1e-6): each
+# scene has its own marker, line style and marker size, so a curve on top of another
+# still shows, and its legend entry says so.
+MARKERS = ("o", "s", "^", "D", "v", "P")
+LINES = ("-", "--", ":", "-.")
+SAME_CURVE = 1e-4          # max |Δe| below which two curves are drawn on top of each other
+
+
+def _on_top_of(curve, drawn) -> str:
+    """' (on top of SCENE: max |Δe| = ...)' when `curve` coincides with a drawn one."""
+    import numpy as np
+    for scene, other in drawn:
+        if len(other.x) == len(curve.x) and np.allclose(other.x, curve.x):
+            gap = float(np.nanmax(np.abs(np.asarray(other.e) - np.asarray(curve.e))))
+            if gap <= SAME_CURVE:
+                return f" (on top of {scene}: max |Δe| = {gap:.1e})"
+    return ""
+
+
+def maps_figure(maps_by_scene: dict):
+    """The matplotlib Figure of `restitution_maps_figure`."""
     from matplotlib.figure import Figure
     from fem_impact.sweeps.maps import E_LABEL
     fig = Figure(figsize=(10, 4), layout="constrained")
     panels = fig.subplots(1, 2)
     for key, ax, label in (("impact_velocity", panels[0], "impact velocity (m/s)"),
                            ("contact_position", panels[1], "contact position x_c (m)")):
+        drawn = []
         for i, (scene, maps) in enumerate(maps_by_scene.items()):
             curve = maps.get(key)
             if curve is not None:                  # one colour per scene in both panels
-                ax.plot(curve.x, curve.e, "o-", ms=3, label=scene, color=f"C{i}")
+                ax.plot(curve.x, curve.e, color=f"C{i}", marker=MARKERS[i % len(MARKERS)],
+                        ls=LINES[i % len(LINES)], ms=max(7 - 1.5 * i, 2.5), mfc="none",
+                        label=scene + _on_top_of(curve, drawn))
+                drawn.append((scene, curve))
         ax.set_xlabel(label)
         ax.set_ylabel(E_LABEL)
         ax.grid(alpha=0.3)
@@ -128,8 +150,14 @@ def restitution_maps_figure(maps_by_scene: dict, path) -> Path:
         else:
             ax.text(0.5, 0.5, "no scene with a movable contact point", ha="center",
                     transform=ax.transAxes)
+    return fig
+
+
+def restitution_maps_figure(maps_by_scene: dict, path) -> Path:
+    """A PNG of e against impact velocity (left) and contact position (right), one line
+    per scene; `maps_by_scene` {scene: restitution_maps(scene)}. Returns the file."""
     target = Path(path)
     tmp = target.with_name(f".{target.stem}-partial{target.suffix}")
-    fig.savefig(tmp, dpi=130)
+    maps_figure(maps_by_scene).savefig(tmp, dpi=130)
     tmp.replace(target)
     return target

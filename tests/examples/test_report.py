@@ -42,7 +42,7 @@ def _children_cpu():
 def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report") / "axial-rigid"
     cpu = _children_cpu()
-    done = _cli("axial-rigid", "--quick", "--out", str(out))
+    done = _cli("axial-rigid", "--quick", "--jobs", "1", "--out", str(out))
     return out, done, _children_cpu() - cpu
 
 

@@ -246,6 +246,10 @@ def test_cli_table_json_and_errors(capsys):
                  "--elements", "20"]) == 0
     out = capsys.readouterr().out
     assert "hermite x 20 elements" in out and "fitted frequency-error rates" in out
+    header = out.splitlines()[2].split()        # [family] line, description, column names
+    legend = next(line for line in out.splitlines() if line.startswith("columns: "))
+    for name in header[1:]:                     # every column the table prints is explained
+        assert name.replace("_", " ") in legend.replace("_", " "), name
     assert _cli(["modes", "bar-clamped-free", "--count", "2", "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     assert report["element"] == "P2" and len(report["frequency_errors"]) == 2

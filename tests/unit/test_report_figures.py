@@ -198,7 +198,8 @@ def test_summary_verdict_follows_the_combined_estimates():
         name="axial-rigid", bodies={"rod": SimpleNamespace(modes=SimpleNamespace(
             count=30, source="analytic", family="bar-clamped-free"))}),
         result_dict={"e": fit.e_inf + 4e-5})
-    data = SimpleNamespace(tables={"axial": table}, scenes=[sd], agreements=[])
+    data = SimpleNamespace(tables={"axial": table}, scenes=[sd], agreements=[],
+                           settings=SimpleNamespace(quick=False))
     text = verdict(sd, data)
     assert "agrees with the full FE model" in text
     assert "differs from the wave solution" in text and "#continuum-axial" in text
@@ -206,3 +207,30 @@ def test_summary_verdict_follows_the_combined_estimates():
     assert row[2] == pytest.approx(fit.e_inf + 4e-5)
     assert row[3].value == fit.e_inf and row[3].error == fit.error_estimate
     assert row[4] == pytest.approx(4e-5, rel=1e-6)                 # truncation error
+
+
+def test_quick_report_gives_no_verdicts():
+    """--quick is a smoke test: its summary says so first, and the comparisons that a full
+    report words as "agrees"/"differs" carry the smoke-test label instead, with the numbers."""
+    from fem_impact.compare.references.continuum import ContinuumTable, RouteEstimate, agreement, study_estimate
+    from fem_impact.compare.report.summary import SMOKE_TEST, summary_section, verdict
+    s = studies()[0]
+    fit = s.extrapolation
+    near = RouteEstimate("full FE model (no modal truncation)", fit.e_inf, 1e-12, "", 1.0)
+    rows = (study_estimate(s), near)
+    table = ContinuumTable("axial", {}, rows, agreement(rows))
+    sd = SimpleNamespace(problem="axial", study=s, fe_study=s, scene=SimpleNamespace(
+        name="axial-rigid", bodies={"rod": SimpleNamespace(modes=SimpleNamespace(
+            count=30, source="analytic", family="bar-clamped-free"))}),
+        result_dict={"e": fit.e_inf})
+    pair = {"a": "axial-free", "b": "axial-rigid", "difference": 1e-7, "combined_error": 1e-6,
+            "agree": True}
+    data = SimpleNamespace(tables={"axial": table}, scenes=[sd], agreements=[pair],
+                           settings=SimpleNamespace(quick=True))
+    text = verdict(sd, data)
+    assert text.startswith(SMOKE_TEST) and "agree" not in text and "|Δe∞| = " in text
+    blocks = summary_section(data).blocks
+    assert "smoke test, not a validation" in blocks[0].text
+    paragraphs = " ".join(b.text for b in blocks if hasattr(b, "text"))
+    assert ": agree " not in paragraphs and ": yes " not in paragraphs
+    assert paragraphs.count(SMOKE_TEST) >= 3      # lead note, table line, attachment pair

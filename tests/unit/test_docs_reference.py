@@ -1,0 +1,66 @@
+"""The documentation's generated references hold what the code accepts: the scene-file
+reference every field the validators read (fem_impact.scene_schema), with the ranges they
+check; the CLI reference every option of every parser (docs/_ext/femdocs.py)."""
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from fem_impact import fields, scene_schema
+from fem_impact.cli import build_parser
+from fem_impact.errors import SceneError
+from fem_impact.scene import EFFECTS
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "docs" / "_ext"))
+import femdocs  # noqa: E402
+
+ALL_FIELDS = set().union(*(scene_schema.keys(table) for _, _, table in scene_schema.TABLES))
+
+
+def test_every_field_the_validators_read_is_in_the_schema():
+    """A key read as t.get("X"), t["X"] or "X" in t by the validators is documented."""
+    read = set()
+    for module in ("fem_impact/scene_io.py", "fem_impact/laws/parameters.py"):
+        text = (ROOT / module).read_text(encoding="utf-8")
+        read |= set(re.findall(r'\bt(?:able)?\.get\("(\w+)"', text))
+        read |= set(re.findall(r'\bt\["(\w+)"\]', text))
+        read |= set(re.findall(r'"(\w+)" (?:not )?in t\b', text))
+    assert read, "the patterns found nothing: the validators' style changed"
+    assert read <= ALL_FIELDS, sorted(read - ALL_FIELDS)
+    assert scene_schema.keys(scene_schema.EFFECTS) == set(EFFECTS)
+
+
+def test_a_field_missing_from_the_schema_is_refused(monkeypatch):
+    from fem_impact import scene_io
+    monkeypatch.setattr(scene_io, "_CONTACT_KEYS", scene_io._CONTACT_KEYS - {"surface"})
+    with pytest.raises(SceneError, match="contacts.impact.surface"):
+        scene_io.load_scene("axial-free", 'contacts.impact.surface="point"')
+
+
+def test_scene_reference_lists_every_field_with_its_range():
+    text = femdocs.scene_reference()
+    for heading, _, table in scene_schema.TABLES:
+        assert (f"`[{heading}]`" if heading else "Top level") in text
+        for field in table:
+            assert f"| `{field.name}` |" in text, field.name
+    low, high = fields.LENGTH_RANGE
+    assert f"{low:g} … {high:g}" in text
+    assert f"≤ {fields.GRAVITY_MAX:g}" in text and "MAX" not in text    # constants resolved
+    assert "`beam-cantilever`" in text and "`thornton`" in text and "`blended`" in text
+
+
+def test_cli_reference_lists_every_command_and_option():
+    text = femdocs.cli_reference()
+    parser = build_parser(plugins=True)
+    commands = parser._subparsers._group_actions[0].choices
+    assert {"run", "paper", "scenes", "sweep", "plot", "modes", "report"} <= set(commands)
+    for name, sub in commands.items():
+        assert f"### `fem-impact {name}`" in text
+        for action in sub._actions:
+            for option in action.option_strings:
+                if option not in ("-h", "--help"):
+                    assert option in text, (name, option)
+    assert "`--version`" in text

@@ -14,6 +14,7 @@ BLAS pinned to one thread, CPU time by time.process_time, best of two repeats.
 
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 
@@ -52,8 +53,10 @@ def main(which=("convergence", "cost")) -> int:
                   f"± {fit.error_estimate:.1e}, fitted p = {fit.rate:.2f}")
         print(f"  wrote {OUT / 'convergence.png'}")
     if "cost" in which:
+        load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
         print("|e − e_ref| and CPU time per run, 30 modes, kernel interpreted (solver.jit=false, "
-              "numba not used), BLAS on one thread, best of 2:")
+              f"numba not used), BLAS on one thread, best of 2; {os.cpu_count()} cores, load "
+              f"average {load} (1, 5, 15 min) at the start:")
         for scene, methods in accuracy_cost(OUT / "cost.png").items():
             for method, rows in methods.items():
                 cells = ", ".join(f"rtol {r[0]:.0e}: {r[2]:.1e} in {r[1] * 1e3:.0f} ms" for r in rows)

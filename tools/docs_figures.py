@@ -9,7 +9,7 @@
   (compare.convergence.cost.pareto, the report's "accuracy against CPU time").
 
 Conditions (printed too): the kernel interpreted (solver.jit = false, numba not used),
-BLAS pinned to one thread, CPU time by time.process_time, best of two repeats.
+BLAS pinned to one thread, CPU time by time.process_time, best of five repeats.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from fem_impact.compare.report import figures
 
 OUT = Path("docs/figures")
 INTERPRETED = ["solver.jit=false"]
+REPEATS = 5           # best of: a shared machine's load inflates single CPU times
 
 
 def convergence(out: Path) -> list:
@@ -37,7 +38,7 @@ def accuracy_cost(out: Path) -> dict:
     with cost.pinned_blas():
         fronts = {scene: {f"{method} (interpreted)" if method == cost.MODAL else method: rows
                           for (method, _), rows in cost.pareto(scene, (30,), (1e-4, 1e-6, 1e-8),
-                                                               jit=False).items()}
+                                                               repeats=REPEATS, jit=False).items()}
                   for scene in ("axial-free", "transverse-free")}
     out.write_bytes(figures.pareto_figure(fronts))
     return fronts
@@ -55,7 +56,7 @@ def main(which=("convergence", "cost")) -> int:
     if "cost" in which:
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
         print("|e − e_ref| and CPU time per run, 30 modes, kernel interpreted (solver.jit=false, "
-              f"numba not used), BLAS on one thread, best of 2; {os.cpu_count()} cores, load "
+              f"numba not used), BLAS on one thread, best of {REPEATS}; {os.cpu_count()} cores, load "
               f"average {load} (1, 5, 15 min) at the start:")
         for scene, methods in accuracy_cost(OUT / "cost.png").items():
             for method, rows in methods.items():

@@ -166,6 +166,11 @@ def _docstring(app, what, name, obj, options, lines):
 LINK = re.compile(r"\]\((?![a-z]+:|#|/)(?P<target>[^)\s]+)\)")
 
 
+# Files outside docs/ that a page of the site includes: a link to one goes to that page.
+INCLUDED_AS = {"README.md": "overview.md", "CHANGELOG.md": "changelog.md",
+               "examples/README.md": "gallery.md", "docs/README.md": "index.md"}
+
+
 def _include_read(app, relative_path, parent_docname, content):
     """Links of an included file outside docs/ made relative to the including page."""
     srcdir = os.path.abspath(app.srcdir)          # abspath, not resolve: keep symlinks
@@ -174,9 +179,14 @@ def _include_read(app, relative_path, parent_docname, content):
         return
     page_dir = os.path.dirname(os.path.join(srcdir, parent_docname))
 
+    root = os.path.dirname(srcdir)
+
     def rebase(match):
-        target = os.path.normpath(os.path.join(os.path.dirname(source), match["target"]))
-        return "](" + os.path.relpath(target, page_dir) + ")"
+        path, _, anchor = match["target"].partition("#")
+        target = os.path.normpath(os.path.join(os.path.dirname(source), path))
+        page = INCLUDED_AS.get(os.path.relpath(target, root).replace(os.sep, "/"))
+        target = os.path.join(srcdir, page) if page else target
+        return "](" + os.path.relpath(target, page_dir) + (f"#{anchor}" if anchor else "") + ")"
     content[0] = LINK.sub(rebase, content[0])
 
 

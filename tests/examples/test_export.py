@@ -31,7 +31,7 @@ def _export(run_scene, case, directory):
 
 
 def _check_layout(result, pvd, frames, strain_arrays):
-    pv = pytest.importorskip("pyvista")
+    pv = pytest.importorskip("pyvista", reason="needs pyvista (VTK): the test or render extra")
     times = sample_times(result, FRAMES)
     assert [t for t, _ in frames] == pytest.approx(times, rel=0, abs=0)
     n_points = sum(POINTS if hasattr(b, "length") else 1 for b in result.system.scene.bodies.values())
@@ -195,7 +195,7 @@ def test_bad_arguments(run_scene, tmp_path):
     ("beam-pinned-free", 4, 0.25, "fe"),
 ])
 def test_mode_shapes_vtu(tmp_path, family, count, length, source):
-    pv = pytest.importorskip("pyvista")
+    pv = pytest.importorskip("pyvista", reason="needs pyvista (VTK): the test or render extra")
     modes = (modal.analytic_modes(family, count, length) if source == "analytic"
              else modal.fe_modes(family, count, length))
     path = write_modes_vtu(modes, tmp_path / "modes.vtu", points=64)
@@ -228,7 +228,7 @@ def _image_is_drawn(path):
 
 
 def test_renders(run_scene, tmp_path):
-    pytest.importorskip("pyvista")
+    pytest.importorskip("pyvista", reason="needs pyvista (VTK): the test or render extra")
     from fem_impact.compare.export.render import key_frames, render_frames_png, render_modes_png
     out = render_modes_png(modal.analytic_modes("beam-free-free", 6, 0.25), tmp_path / "modes.png")
     _image_is_drawn(out)

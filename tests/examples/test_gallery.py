@@ -50,7 +50,7 @@ def test_sweep_e_falls_with_speed_and_the_contact_follows_hertz():
 
 
 def test_paraview_export_is_a_time_series_vtk_reads(tmp_path):
-    pv = pytest.importorskip("pyvista")
+    pv = pytest.importorskip("pyvista", reason="needs pyvista (VTK): the test or render extra")
     out = _example("paraview_export").main(tmp_path / "pv", modes=6, frames=12, show=False)
     times = out["times_s"]
     assert len(times) >= 12 and times == sorted(times) and times[0] == 0.0

@@ -11,7 +11,7 @@ pytestmark = pytest.mark.example
 
 
 def test_mode_panels_have_colour_bars(tmp_path):
-    pytest.importorskip("pyvista")
+    pytest.importorskip("pyvista", reason="needs pyvista (VTK): the test or render extra")
     from matplotlib.image import imread
     from fem_impact.compare.export.render import render_modes_png
     count = 4

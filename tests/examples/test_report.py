@@ -5,6 +5,7 @@ artefacts), so each of them takes a few seconds.
 """
 
 import html as htmllib
+import importlib.util
 import json
 import re
 import resource
@@ -73,8 +74,10 @@ def test_html_is_self_contained_with_the_sections(quick_report):
         assert f">{section}" in text, section
     images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
     names = {name for name, _ in images}
-    assert {"convergence-axial", "cost-axial", "mesh", "history-axial", "force",
-            "render-modes-axial-rigid", "render-frames-axial-rigid"} <= names
+    expected = {"convergence-axial", "cost-axial", "mesh", "history-axial", "force"}
+    if importlib.util.find_spec("pyvista"):     # the renders need the render extra
+        expected |= {"render-modes-axial-rigid", "render-frames-axial-rigid"}
+    assert expected <= names
     assert all(len(data) > 1000 for _, data in images)
     assert "src=\"figures/" not in text                     # nothing linked from outside
     assert "`" not in text                                   # Markdown code became <code>
@@ -97,8 +100,10 @@ def test_summary_at_the_top_from_the_computed_data(quick_report):
     assert float(value) == pytest.approx(fit["e_inf"], abs=float(error) / 10)
     assert float(error) == pytest.approx(fit["error_estimate"], rel=0.05)
     assert float(cells[4]) == pytest.approx(abs(e - fit["e_inf"]), rel=1e-3)
-    table = data["continuum"]["axial"]
-    assert ("agrees with the full FE model and the wave solution" in cells[5]) == table["agree"]
+    # a quick report is a smoke test: the verdict column says so and gives the numbers
+    assert cells[5].startswith("smoke test, not a validation: |Δe∞| = ")
+    assert "agree" not in cells[5] and "full FE model" in cells[5]
+    assert "It is a smoke test, not a validation" in summary
     assert 'href="#continuum-axial"' in summary
 
 

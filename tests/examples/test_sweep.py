@@ -136,7 +136,7 @@ def test_plot_refuses_three_paths_before_running(tmp_path):
 
 
 def test_parquet_and_python_api_hold_the_csv_values(tmp_path):
-    pq = pytest.importorskip("pyarrow.parquet")
+    pq = pytest.importorskip("pyarrow.parquet", reason="needs pyarrow: the test or parquet extra")
     table = fem_impact.sweep("axial-free", {"bodies.striker.velocity.0": [1.0, 2.5]},
                              overrides=[FEW_MODES], out=tmp_path, jobs=1)
     assert table.dtype.names[:2] == ("bodies.striker.velocity.0", "e")
@@ -171,7 +171,7 @@ def _stop(process):
 @pytest.fixture
 def dask_scheduler(tmp_path):
     """The address of a dask scheduler with two one-thread workers, all on 127.0.0.1."""
-    pytest.importorskip("distributed")            # the test extra installs it
+    pytest.importorskip("distributed", reason="needs Dask: the test or dask extra")            # the test extra installs it
     file = tmp_path / "scheduler.json"
     log = open(tmp_path / "dask.log", "w")
     processes = [subprocess.Popen(
@@ -210,7 +210,7 @@ def test_dask_cluster_gives_the_local_table(tmp_path, dask_scheduler):
 
 
 def test_local_cluster_gives_the_local_table(tmp_path):
-    pytest.importorskip("distributed")
+    pytest.importorskip("distributed", reason="needs Dask: the test or dask extra")
     vary = {"bodies.striker.velocity.0": [1.0, 2.0, 3.0]}
     here = fem_impact.sweep("axial-free", vary, overrides=[FEW_MODES], jobs=1)
     on_dask = fem_impact.sweep("axial-free", vary, overrides=[FEW_MODES], jobs=2,

@@ -64,3 +64,25 @@ def test_cli_reference_lists_every_command_and_option():
                 if option not in ("-h", "--help"):
                     assert option in text, (name, option)
     assert "`--version`" in text
+
+
+def test_readme_synopsis_names_every_command_and_stays_short():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    synopsis = readme[readme.index("## Commands"):readme.index("## Is it converged?")]
+    commands = build_parser(plugins=True)._subparsers._group_actions[0].choices
+    for name in commands:
+        assert f"fem-impact {name} " in synopsis, name
+    assert "fem-impact --version" in synopsis
+    assert len(readme.splitlines()) <= 250           # the rest lives in docs/
+
+
+def test_every_quoted_output_names_its_command():
+    """README.md and docs/*.md quote outputs only in blocks that tools/readme_outputs.py
+    can re-run (an <!-- output: COMMAND --> line right before each text block of output)."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import readme_outputs
+    files = readme_outputs.quoted_files(ROOT)
+    assert ROOT / "docs" / "validation.md" in files
+    commands = [c for f in files for c in readme_outputs.commands(f.read_text(encoding="utf-8"))]
+    assert "fem-impact run axial-rigid" in commands and "fem-impact paper" in commands
+    assert any(c.startswith("python tools/docs_figures.py") for c in commands)

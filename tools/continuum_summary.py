@@ -1,4 +1,4 @@
-"""Print the e∞ table of a finished report as Markdown (for the README).
+"""Print the e∞ table of a finished report as Markdown (for docs/validation.md).
 
     python tools/continuum_summary.py fem-impact-report/report.json
 """

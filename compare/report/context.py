@@ -14,7 +14,7 @@ from fem_impact.modal.fe import ELEMENTS_PER_MODE, MIN_ELEMENTS
 
 PACKAGES = ("numpy", "scipy", "scikit-fem", "meshio", "matplotlib", "jinja2", "pyvista",
             "vtk", "fem-impact")
-# SI unit of each scene field, by its last name (README, "Scene files").
+# SI unit of each scene field, by its last name (docs/scenes.md, "Field reference").
 UNITS = {"mass": "kg", "moment_of_inertia": "kg·m²", "position": "m", "angle": "rad",
          "velocity": "m/s", "angular_velocity": "rad/s", "length": "m", "area": "m²",
          "density": "kg/m³", "youngs_modulus": "Pa", "second_moment_of_area": "m⁴",

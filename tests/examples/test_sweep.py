@@ -117,7 +117,7 @@ def test_map_of_a_grid_reads_into_regular_grid_interpolator(tmp_path):
                "--vary", "bodies.striker.velocity.0=linspace(1,3,3)", "--set", FEW_MODES,
                "--out", str(tmp_path), "--plot", "--quiet")
     assert out.returncode == 0 and out.stdout == "", out.stderr
-    m = np.loadtxt(tmp_path / "map.csv", delimiter=",", ndmin=2)       # the README's lines
+    m = np.loadtxt(tmp_path / "map.csv", delimiter=",", ndmin=2)       # docs/sweeps.md's lines
     e = RegularGridInterpolator((m[1:, 0], m[0, 1:]), m[1:, 1:])
     rows = read_table(tmp_path)
     points = [(float(r["contacts.impact.stiffness"]), float(r["bodies.striker.velocity.0"])) for r in rows]

@@ -29,3 +29,24 @@ def test_every_code_folder_is_an_installed_package():
             found.add(".".join((name, *relative)))
     assert found <= listed, f"packages missing from pyproject.toml: {sorted(found - listed)}"
     assert listed <= found | {"fem_impact.scenes", "fem_impact.meshes"}, sorted(listed - found)
+
+
+def test_project_urls_and_licence_metadata():
+    """pip show's links and licence: Homepage, Documentation, Source, Changelog; with no
+    public host known they are paths in the source tree, and each must exist. The licence
+    is a PEP 639 expression with its file (setuptools refuses licence classifiers beside it)."""
+    if sys.version_info < (3, 11):
+        pytest.skip("tomllib is Python 3.11+")
+    import tomllib
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    urls = project["urls"]
+    assert set(urls) == {"Homepage", "Documentation", "Source", "Changelog"}
+    for label, url in urls.items():
+        if "://" not in url:
+            assert (ROOT / url).exists(), (label, url)
+    assert project["license"] == "BSD-3-Clause" and project["license-files"] == ["LICENSE"]
+    assert not [c for c in project["classifiers"] if c.startswith("License ::")]
+    extras = project["optional-dependencies"]
+    heavy = ("pyvista", "dask", "pyarrow")
+    assert not [r for r in extras["dev"] for h in heavy if r.startswith(h)]
+    assert all(any(r.startswith(h) for r in extras["test"]) for h in heavy)

@@ -130,7 +130,7 @@ def test_progress_is_a_bar_on_a_terminal_and_lines_in_a_log():
 
 def _interpolator(text):
     from scipy.interpolate import RegularGridInterpolator
-    m = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2)      # the README's line
+    m = np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2)      # docs/sweeps.md's line
     return (RegularGridInterpolator((m[:, 0],), m[:, 1]) if m.shape[1] == 2 and not np.isnan(m[0, 0])
             else RegularGridInterpolator((m[1:, 0], m[0, 1:]), m[1:, 1:]))
 

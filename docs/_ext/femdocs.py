@@ -171,23 +171,27 @@ INCLUDED_AS = {"README.md": "overview.md", "CHANGELOG.md": "changelog.md",
                "examples/README.md": "gallery.md", "docs/README.md": "index.md"}
 
 
-def _include_read(app, relative_path, parent_docname, content):
-    """Links of an included file outside docs/ made relative to the including page."""
-    srcdir = os.path.abspath(app.srcdir)          # abspath, not resolve: keep symlinks
-    source = os.path.abspath(os.path.join(srcdir, relative_path))
-    if source.startswith(srcdir + os.sep):
-        return
-    page_dir = os.path.dirname(os.path.join(srcdir, parent_docname))
-
-    root = os.path.dirname(srcdir)
+def rebased_links(text: str, source: str, srcdir: str, page: str) -> str:
+    """The relative links of `text`, written in the file `source`, made relative to the
+    page `page` (a path under `srcdir`); a link to a file that a page includes goes to
+    that page (README.md to overview.md, ...), so it resolves on the site as on GitHub."""
+    root, page_dir = os.path.dirname(srcdir), os.path.dirname(page)
 
     def rebase(match):
         path, _, anchor = match["target"].partition("#")
         target = os.path.normpath(os.path.join(os.path.dirname(source), path))
-        page = INCLUDED_AS.get(os.path.relpath(target, root).replace(os.sep, "/"))
-        target = os.path.join(srcdir, page) if page else target
+        included = INCLUDED_AS.get(os.path.relpath(target, root).replace(os.sep, "/"))
+        target = os.path.join(srcdir, included) if included else target
         return "](" + os.path.relpath(target, page_dir) + (f"#{anchor}" if anchor else "") + ")"
-    content[0] = LINK.sub(rebase, content[0])
+    return LINK.sub(rebase, text)
+
+
+def _include_read(app, relative_path, parent_docname, content):
+    """Links of an included file outside docs/ made relative to the including page."""
+    srcdir = os.path.abspath(app.srcdir)          # abspath, not resolve: keep symlinks
+    source = os.path.abspath(os.path.join(srcdir, relative_path))
+    if not source.startswith(srcdir + os.sep):
+        content[0] = rebased_links(content[0], source, srcdir, os.path.join(srcdir, parent_docname))
 
 
 # ---------------------------------------------------------------- Sphinx hooks
@@ -203,6 +207,10 @@ def _source_read(app, docname, source):
             return other_pages(app.env, docname, source[0])
         raise ValueError(f"{docname}: unknown generated block {what!r}")
     source[0] = MARKER.sub(replace, source[0])
+    if "../" in source[0]:              # links out of docs/ to a file a page includes
+        srcdir = os.path.abspath(app.srcdir)
+        page = os.path.join(srcdir, docname)
+        source[0] = rebased_links(source[0], page, srcdir, page)
 
 
 def setup(app):

@@ -30,7 +30,8 @@ def _copy_of_the_docs(tmp_path) -> Path:
     for name in BESIDE:
         (tmp_path / name).symlink_to(ROOT / name)
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
-    shutil.copy(ROOT / "CHANGELOG.md", tmp_path / "CHANGELOG.md")
+    for name in ("README.md", "CHANGELOG.md", "CITATION.cff", "LICENSE"):
+        shutil.copy(ROOT / name, tmp_path / name)
     return tmp_path / "docs"
 
 

@@ -27,6 +27,7 @@ SECTIONS = ("Summary", "Contents", "The paper's figures beside ours", "Continuum
             "FE modes against the analytic families", "Time histories", "Renders", "Parameters",
             "Software, timings, notes", "Appendix: every run")
 ROOT = Path(__file__).resolve().parents[2]
+RENDERS = importlib.util.find_spec("pyvista") is not None    # the renders need the render extra
 
 
 def _cli(*args, timeout=300, without=None):
@@ -63,7 +64,7 @@ def test_quick_report_writes_everything_and_shows_progress(quick_report):
     # not a terminal: one plain line per step of every long phase
     phases = ["runs on 1 process(es): 24/24", "each scene's run, history and studies: 1/1",
               "continuum references", "mode cross-validation", "figures and sections", "writing HTML"]
-    if importlib.util.find_spec("pyvista"):     # the renders need the render extra
+    if RENDERS:
         phases.append("renders")
     for phase in phases:
         assert phase in done.stderr, phase
@@ -77,7 +78,7 @@ def test_html_is_self_contained_with_the_sections(quick_report):
     images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
     names = {name for name, _ in images}
     expected = {"convergence-axial", "cost-axial", "mesh", "history-axial", "force"}
-    if importlib.util.find_spec("pyvista"):     # the renders need the render extra
+    if RENDERS:
         expected |= {"render-modes-axial-rigid", "render-frames-axial-rigid"}
     assert expected <= names
     assert all(len(data) > 1000 for _, data in images)
@@ -172,8 +173,11 @@ def test_cached_rerun_computes_nothing_and_quiet_is_silent(quick_report, tmp_pat
     assert again.returncode == 0, again.stderr[-3000:]
     assert again.stderr == "" and again.stdout == ""
     cache = _json(again_dir)["cache"]
-    assert set(cache) == {"simulations", "scene runs", "continuum references",
-                          "mode cross-validation", "renders", "figures", "pareto", "maps", "plastic"}
+    kinds = {"simulations", "scene runs", "continuum references", "mode cross-validation",
+             "figures", "pareto", "maps", "plastic"}
+    if RENDERS:
+        kinds.add("renders")
+    assert set(cache) == kinds
     assert all(v["computed"] == 0 and v["reused"] > 0 for v in cache.values()), cache
     assert cpu < 0.5 * first_cpu                              # CPU time, as a ratio
     assert _html(again_dir).count("<img") == _html(out).count("<img")

@@ -18,6 +18,7 @@ takes the command's output as Markdown (tables). Run from the repository root:
 """
 
 import argparse
+import os
 import re
 import shlex
 import subprocess
@@ -26,6 +27,14 @@ from pathlib import Path
 
 BLOCK = re.compile(r"(<!-- output: (?P<cmd>.+?) -->\n```text\n)(?P<body>.*?)(```)"
                    r"|(<!-- output-md: (?P<mdcmd>.+?) -->\n)(?P<mdbody>.*?)(<!-- end output -->)", re.S)
+
+
+def _checkout_env() -> dict:
+    """The environment with this checkout first on PYTHONPATH: `python tools/x.py` puts
+    tools/ on sys.path, not the checkout, and would import an installed fem_impact."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [os.getcwd(), env.get("PYTHONPATH")]))
+    return env
 
 
 def refresh(text: str, only=()) -> str:
@@ -41,7 +50,7 @@ def refresh(text: str, only=()) -> str:
             argv = [sys.executable, "-m", "fem_impact.cli"] + argv[1:]
         elif argv[0] == "python":
             argv = [sys.executable] + argv[1:]
-        out = subprocess.run(argv, capture_output=True, text=True, check=True).stdout
+        out = subprocess.run(argv, capture_output=True, text=True, check=True, env=_checkout_env()).stdout
         if md:
             return match.group(5) + out + ("" if out.endswith("\n") else "\n") + match.group(8)
         return match.group(1) + out + match.group(4)

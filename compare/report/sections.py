@@ -13,7 +13,7 @@ from fem_impact.compare.convergence.fit import LSQ_WINDOW
 from fem_impact.compare.report.document import Section
 from fem_impact.compare.report.format import (Details, Estimate, Figure, Heading, Paragraph,
                                               Table, number)
-from fem_impact.compare.report.summary import SMOKE_TEST, verdict_word
+from fem_impact.compare.report.summary import SMOKE_TEST, verdict_column, verdict_word
 from fem_impact.paper import FIGURES
 
 
@@ -108,7 +108,8 @@ def convergence_section(data) -> Section:
         blocks += [Heading("Do the free and the rigid attachment converge to the same e∞?",
                            anchor="attachments"),
                    Table(("study A", "study B", "|Δe∞|", "err A + err B",
-                          "within estimates", f"within {AGREEMENT_FLOOR:g}"), rows)]
+                          verdict_column(data, "within estimates"),
+                          verdict_column(data, f"within {AGREEMENT_FLOOR:g}")), rows)]
         blocks += [Paragraph(_verdict(a, data.settings.quick)) for a in data.agreements]
     for kind in ("axial", "transverse"):
         group = [s for sd in data.scenes if sd.kind == kind for s in (sd.study, sd.fe_study)]
@@ -184,7 +185,8 @@ def continuum_section(data) -> Section:
                              f"{AGREEMENT_FLOOR:g}). All pairs within their combined error "
                              f"estimates: {verdict_word(data, table.agree, 'yes', 'no')}."),
                    Details(f"{kind}: every pair of routes ({len(pairs)})", (Table(
-                       ("route A", "route B", "|Δe∞|", "err A + err B", "agree"), pairs),))]
+                       ("route A", "route B", "|Δe∞|", "err A + err B",
+                        verdict_column(data, "agree")), pairs),))]
         blocks += _subset_verdicts(table, data)
     if not data.tables:
         blocks.append(Paragraph("No scene is one of the two reference problems."))

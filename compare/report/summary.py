@@ -19,6 +19,11 @@ QUICK_NOTE = ("This is a quick report (--quick): reduced mode counts and meshes,
               "--quick for the validation.")
 
 
+def verdict_column(data, name: str) -> str:
+    """A table column of verdicts: in a quick report, labelled a smoke test."""
+    return f"{name} ({SMOKE_TEST})" if data.settings.quick else name
+
+
 def verdict_word(data, agree: bool, yes: str = "agree", no: str = "differ") -> str:
     """`yes` or `no` for a full report; SMOKE_TEST for a quick one."""
     if data.settings.quick:

@@ -107,6 +107,9 @@ def test_summary_at_the_top_from_the_computed_data(quick_report):
     assert cells[5].startswith("smoke test, not a validation: |Δe∞| = ")
     assert "agree" not in cells[5] and "full FE model" in cells[5]
     assert "It is a smoke test, not a validation" in summary
+    continuum = htmllib.unescape(text[text.index('id="continuum"'):text.index('id="runs"')])
+    assert "All pairs within their combined error estimates: smoke test, not a validation" in continuum
+    assert "agree (smoke test, not a validation)" in continuum      # the pairs' column
     assert 'href="#continuum-axial"' in summary
 
 

@@ -1,4 +1,4 @@
-"""Refresh the command outputs quoted in README.md.
+"""Refresh the command outputs quoted in README.md and the pages of docs/.
 
 Each block in the README written as
 
@@ -9,9 +9,16 @@ Each block in the README written as
 
 is replaced by what that command prints now, so the README's figures always come from
 running the code. A block written as `<!-- output-md: COMMAND -->` … `<!-- end output -->`
-takes the command's output as Markdown (tables). Run from the repository root: `python tools/readme_outputs.py`.
+takes the command's output as Markdown (tables). Run from the repository root:
+
+    python tools/readme_outputs.py                     # every block of README.md and docs/*.md
+    python tools/readme_outputs.py SUBSTRING ...       # only the blocks whose command contains one
+    python tools/readme_outputs.py --file docs/x.md    # one file (repeatable), all or SUBSTRING's
+    python tools/readme_outputs.py --list              # the files and commands, running nothing
 """
 
+import argparse
+import os
 import re
 import shlex
 import subprocess
@@ -20,6 +27,14 @@ from pathlib import Path
 
 BLOCK = re.compile(r"(<!-- output: (?P<cmd>.+?) -->\n```text\n)(?P<body>.*?)(```)"
                    r"|(<!-- output-md: (?P<mdcmd>.+?) -->\n)(?P<mdbody>.*?)(<!-- end output -->)", re.S)
+
+
+def _checkout_env() -> dict:
+    """The environment with this checkout first on PYTHONPATH: `python tools/x.py` puts
+    tools/ on sys.path, not the checkout, and would import an installed fem_impact."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [os.getcwd(), env.get("PYTHONPATH")]))
+    return env
 
 
 def refresh(text: str, only=()) -> str:
@@ -35,14 +50,40 @@ def refresh(text: str, only=()) -> str:
             argv = [sys.executable, "-m", "fem_impact.cli"] + argv[1:]
         elif argv[0] == "python":
             argv = [sys.executable] + argv[1:]
-        out = subprocess.run(argv, capture_output=True, text=True, check=True).stdout
+        out = subprocess.run(argv, capture_output=True, text=True, check=True, env=_checkout_env()).stdout
         if md:
             return match.group(5) + out + ("" if out.endswith("\n") else "\n") + match.group(8)
         return match.group(1) + out + match.group(4)
     return BLOCK.sub(run, text)
 
 
+def quoted_files(root: Path = Path(".")) -> list:
+    """README.md and the Markdown pages of docs/ (outside its build folder)."""
+    return [root / "README.md"] + sorted(p for p in (root / "docs").glob("*.md"))
+
+
+def commands(text: str) -> list:
+    """The commands of the output blocks in `text`, in order."""
+    return [m["mdcmd"] if m["mdcmd"] is not None else m["cmd"] for m in BLOCK.finditer(text)]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("only", nargs="*", metavar="SUBSTRING")
+    parser.add_argument("--file", action="append", type=Path, help="only this file (repeatable)")
+    parser.add_argument("--list", action="store_true", help="list the blocks, run nothing")
+    args = parser.parse_args(argv)
+    for path in args.file or quoted_files():
+        text = path.read_text(encoding="utf-8")
+        if args.list:
+            for command in commands(text):
+                print(f"{path}: {command}")
+            continue
+        new = refresh(text, tuple(args.only))
+        if new != text:
+            path.write_text(new, encoding="utf-8")
+    return 0
+
+
 if __name__ == "__main__":
-    # python tools/readme_outputs.py [SUBSTRING ...]: only the blocks whose command contains one
-    path = Path("README.md")
-    path.write_text(refresh(path.read_text(), tuple(sys.argv[1:])))
+    sys.exit(main())

@@ -5,6 +5,7 @@ artefacts), so each of them takes a few seconds.
 """
 
 import html as htmllib
+import importlib.util
 import json
 import re
 import resource
@@ -26,6 +27,7 @@ SECTIONS = ("Summary", "Contents", "The paper's figures beside ours", "Continuum
             "FE modes against the analytic families", "Time histories", "Renders", "Parameters",
             "Software, timings, notes", "Appendix: every run")
 ROOT = Path(__file__).resolve().parents[2]
+RENDERS = importlib.util.find_spec("pyvista") is not None    # the renders need the render extra
 
 
 def _cli(*args, timeout=300, without=None):
@@ -42,7 +44,7 @@ def _children_cpu():
 def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report") / "axial-rigid"
     cpu = _children_cpu()
-    done = _cli("axial-rigid", "--quick", "--out", str(out))
+    done = _cli("axial-rigid", "--quick", "--jobs", "1", "--out", str(out))
     return out, done, _children_cpu() - cpu
 
 
@@ -60,9 +62,11 @@ def test_quick_report_writes_everything_and_shows_progress(quick_report):
     assert (out / "report.html").is_file() and (out / "report.md").is_file()
     assert not list(out.parent.glob(".axial-rigid.tmp-*"))      # temp dir renamed away
     # not a terminal: one plain line per step of every long phase
-    for phase in ("runs on 1 process(es): 24/24", "each scene's run, history and studies: 1/1",
-                  "continuum references", "mode cross-validation", "renders", "figures and sections",
-                  "writing HTML"):
+    phases = ["runs on 1 process(es): 24/24", "each scene's run, history and studies: 1/1",
+              "continuum references", "mode cross-validation", "figures and sections", "writing HTML"]
+    if RENDERS:
+        phases.append("renders")
+    for phase in phases:
         assert phase in done.stderr, phase
 
 
@@ -73,8 +77,10 @@ def test_html_is_self_contained_with_the_sections(quick_report):
         assert f">{section}" in text, section
     images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
     names = {name for name, _ in images}
-    assert {"convergence-axial", "cost-axial", "mesh", "history-axial", "force",
-            "render-modes-axial-rigid", "render-frames-axial-rigid"} <= names
+    expected = {"convergence-axial", "cost-axial", "mesh", "history-axial", "force"}
+    if RENDERS:
+        expected |= {"render-modes-axial-rigid", "render-frames-axial-rigid"}
+    assert expected <= names
     assert all(len(data) > 1000 for _, data in images)
     assert "src=\"figures/" not in text                     # nothing linked from outside
     assert "`" not in text                                   # Markdown code became <code>
@@ -97,8 +103,13 @@ def test_summary_at_the_top_from_the_computed_data(quick_report):
     assert float(value) == pytest.approx(fit["e_inf"], abs=float(error) / 10)
     assert float(error) == pytest.approx(fit["error_estimate"], rel=0.05)
     assert float(cells[4]) == pytest.approx(abs(e - fit["e_inf"]), rel=1e-3)
-    table = data["continuum"]["axial"]
-    assert ("agrees with the full FE model and the wave solution" in cells[5]) == table["agree"]
+    # a quick report is a smoke test: the verdict column says so and gives the numbers
+    assert cells[5].startswith("smoke test, not a validation: |Δe∞| = ")
+    assert "agree" not in cells[5] and "full FE model" in cells[5]
+    assert "It is a smoke test, not a validation" in summary
+    continuum = htmllib.unescape(text[text.index('id="continuum"'):text.index('id="runs"')])
+    assert "All pairs within their combined error estimates: smoke test, not a validation" in continuum
+    assert "agree (smoke test, not a validation)" in continuum      # the pairs' column
     assert 'href="#continuum-axial"' in summary
 
 
@@ -165,8 +176,11 @@ def test_cached_rerun_computes_nothing_and_quiet_is_silent(quick_report, tmp_pat
     assert again.returncode == 0, again.stderr[-3000:]
     assert again.stderr == "" and again.stdout == ""
     cache = _json(again_dir)["cache"]
-    assert set(cache) == {"simulations", "scene runs", "continuum references",
-                          "mode cross-validation", "renders", "figures", "pareto", "maps", "plastic"}
+    kinds = {"simulations", "scene runs", "continuum references", "mode cross-validation",
+             "figures", "pareto", "maps", "plastic"}
+    if RENDERS:
+        kinds.add("renders")
+    assert set(cache) == kinds
     assert all(v["computed"] == 0 and v["reused"] > 0 for v in cache.values()), cache
     assert cpu < 0.5 * first_cpu                              # CPU time, as a ratio
     assert _html(again_dir).count("<img") == _html(out).count("<img")

@@ -19,12 +19,13 @@ from fem_impact.kernel import jit
 
 pytestmark = pytest.mark.example
 
-CASES = [("axial-free", []), ("axial-rigid", ["bodies.rod.modes.damping_ratio=0.02"]),
-         ("axial-free", ["gravity=[-9.81, 0]"]),
-         ("axial-free", ['contacts.impact={bodies=["striker", "rod"], normal=[1.0, 0.0], '
+FEW = ["bodies.rod.modes.count=8"]     # the interpreted runs cost seconds each at 30 modes
+CASES = [("axial-free", []), ("axial-rigid", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
+         ("axial-free", FEW + ["gravity=[-9.81, 0]"]),
+         ("axial-free", FEW + ['contacts.impact={bodies=["striker", "rod"], normal=[1.0, 0.0], '
                          'position=0.0, radius=0.015, law="thornton", yield_pressure=1.41e9}',
                          "bodies.striker.youngs_modulus=210e9"]),
-         ("axial-free", ['contacts.impact.law="hunt-crossley"', "contacts.impact.restitution=0.6"])]
+         ("axial-free", FEW + ['contacts.impact.law="hunt-crossley"', "contacts.impact.restitution=0.6"])]
 CHILD = """
 import json, sys
 import fem_impact

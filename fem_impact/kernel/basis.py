@@ -108,34 +108,40 @@ def slot_arguments(C, F, s, h):
 
 
 def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
-              G, GV, HE, HEV, HER, g_end, gv_end, D, V, work):
+              G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, midpoint=True):
     """Everything a step of length h (s) needs, for modes (ω, ζ) and contacts β, written
     into one slot's arrays: the responses to each node's Lagrange basis at the points (RL,
     RLV: (4, 5, modes)), to the error shape and the midpoint quartic at the end (RE, REV,
     RQ, RQV), the free motion's coefficients at the points after the first (A, B), and
     projected on the contacts: H (3K, 3K), H0 (3K, K), their rates, the response to the
     constant forcing g_modal (G, GV at the nodes, g_end, gv_end at the end) and the error
-    shape's HE, HEV, HER (K, K). D, V (5, 5, modes) and `work` are scratch."""
+    shape's HE, HEV, HER (K, K). D, V (5, 5, modes) and `work` are scratch. Without
+    `midpoint` (a linear scene, which never checks the forcing between the nodes) the
+    midpoint's entries (RL[:, 4], A[3], B[3], RQ, RQV) are left as they are."""
     N, nc = w.shape[0], beta.shape[0]
-    monomial_responses_into(w, z, h, POINTS, 5, D, V, work)
+    points = POINTS if midpoint else NODES
+    monomial_responses_into(w, z, h, points, 5 if midpoint else 4, D, V, work)
     for j in range(N):
-        for i in range(5):
+        for i in range(points.shape[0]):
             for m in range(4):
                 acc, acc_v = 0.0, 0.0
                 for p in range(4):
                     acc += LAG[m, p] * D[p, i, j]
                     acc_v += LAG[m, p] * V[p, i, j]
                 RL[m, i, j], RLV[m, i, j] = acc, acc_v
-        re, rev, rq, rqv = 0.0, 0.0, 0.0, 0.0
+        re, rev = 0.0, 0.0
         for p in range(4):
             re += ERROR_SHAPE[p] * D[p, 3, j]
             rev += ERROR_SHAPE[p] * V[p, 3, j]
-        for p in range(5):
-            rq += QUARTIC[p] * D[p, 3, j]
-            rqv += QUARTIC[p] * V[p, 3, j]
-        RE[j], REV[j], RQ[j], RQV[j] = re, rev, rq, rqv
+        RE[j], REV[j] = re, rev
+        if midpoint:
+            rq, rqv = 0.0, 0.0
+            for p in range(5):
+                rq += QUARTIC[p] * D[p, 3, j]
+                rqv += QUARTIC[p] * V[p, 3, j]
+            RQ[j], RQV[j] = rq, rqv
         wd = w[j] * math.sqrt(1.0 - z[j] * z[j])
-        for i in range(4):
+        for i in range(points.shape[0] - 1):
             tau = POINTS[i + 1] * h
             decay = math.exp(-z[j] * w[j] * tau)
             A[i, j] = decay * math.cos(wd * tau)

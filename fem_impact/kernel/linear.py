@@ -22,9 +22,9 @@ import numpy as np
 from fem_impact.kernel import control as ctl
 from fem_impact.kernel import events as ev
 from fem_impact.kernel import flight
-from fem_impact.kernel.basis import LAG, NEXT, POINTS, SLOTS, WEIGHTS, fill_slot, ladder
+from fem_impact.kernel.basis import LAG, NEXT, SLOTS, WEIGHTS, fill_slot, ladder
 from fem_impact.kernel.collocation import contact_newton, embedded_defect
-from fem_impact.kernel.oscillators import GAUSS_S, damping_work, free_motion_into, new_work
+from fem_impact.kernel.oscillators import GAUSS_S, damping_work, new_work
 from fem_impact.kernel.record import add_event
 from fem_impact.laws import dispatch as laws
 
@@ -120,7 +120,7 @@ def run_linear(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on,
         if not cached or levels[s] != level:
             fill_slot(w, z, rigid, beta, g_modal, h, RL[s], RLV[s], A[s], B[s], RE[s], REV[s], RQ[s],
                       RQV[s], H[s], HV[s], H0[s], HV0[s], G[s], GV[s], HE[s], HEV[s], HER[s],
-                      g_end[s], gv_end[s], D, V, work)
+                      g_end[s], gv_end[s], D, V, work, False)
             lengths[s] = h
             levels[s] = level if cached else NO_LEVEL
         ok = collocate(law, law_params, w, z, beta, gamma_offset, A[s], B[s], H[s], HV[s], H0[s],
@@ -152,7 +152,7 @@ def run_linear(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on,
         step = lengths[s]
         rows = record_row(rows, S, t, step, eta, vel, u, active, damping, viscous, memory, gamma)
         S += 1
-        end_state(w, z, beta, RL[s], RLV[s], g_end[s], gv_end[s], step, eta, vel, u, eta1, vel1)
+        end_state(w, z, beta, A[s], B[s], RL[s], RLV[s], g_end[s], gv_end[s], eta, vel, u, eta1, vel1)
         if damping_on:
             modal_forcing_coefficients(g_modal, beta, u, coef)
             damping += damping_work(w, z, step, eta, vel, coef, D8, V8, work)
@@ -268,12 +268,13 @@ def error_norm(HE, HEV, HER, u, tol_gamma, tol_rate):
     return worst
 
 
-def end_state(w, z, beta, RL, RLV, g_end, gv_end, h, eta0, vel0, u, eta, vel):
-    """(η, η̇) at the step end (length h, s) into eta, vel: free motion, gravity and the
-    response to the node forces along β."""
-    free_motion_into(w, z, eta0, vel0, h, eta, vel)
+def end_state(w, z, beta, A, B, RL, RLV, g_end, gv_end, eta0, vel0, u, eta, vel):
+    """(η, η̇) at the step end into eta, vel: the free motion from the slot's coefficients
+    at the end (A[2], B[2]: s = 1), gravity and the response to the node forces along β."""
     for j in range(w.shape[0]):
-        e, v = eta[j] + g_end[j], vel[j] + gv_end[j]
+        zw = z[j] * w[j]
+        e = A[2, j] * eta0[j] + B[2, j] * (vel0[j] + zw * eta0[j]) + g_end[j]
+        v = A[2, j] * vel0[j] - B[2, j] * (w[j] * w[j] * eta0[j] + zw * vel0[j]) + gv_end[j]
         for k in range(beta.shape[0]):
             load, load_v = 0.0, 0.0
             for m in range(4):
@@ -315,7 +316,7 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
         if not lo < trial < hi:
             trial = 0.5 * (lo + hi)
         fill_slot(w, z, rigid, beta, g_modal, trial, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
-                  G, GV, HE, HEV, HER, g_end, gv_end, D, V, work)
+                  G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, False)
         collocate(law, law_params, w, z, beta, gamma_offset, A, B, H, HV, H0, HV0, G, GV, eta, vel,
                   u_full, active, tol, memory, u, gamma, rate, base, base_rate, J, r, slope,
                   slope_rate, sel, du)
@@ -331,7 +332,7 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
         trial = nxt
     best = h if best < 0.0 else best                          # no trial beyond: the full step
     fill_slot(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G,
-              GV, HE, HEV, HER, g_end, gv_end, D, V, work)
+              GV, HE, HEV, HER, g_end, gv_end, D, V, work, False)
     collocate(law, law_params, w, z, beta, gamma_offset, A, B, H, HV, H0, HV0, G, GV, eta, vel,
               u_full, active, tol, memory, u, gamma, rate, base, base_rate, J, r, slope, slope_rate,
               sel, du)

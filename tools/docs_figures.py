@@ -8,8 +8,10 @@
   method against DOP853 over tolerances, e_ref from DOP853 at rtol 1e-12
   (compare.convergence.cost.pareto, the report's "accuracy against CPU time").
 
-Conditions (printed too): the kernel interpreted (solver.jit = false, numba not used),
-BLAS pinned to one thread, CPU time by time.process_time, best of five repeats.
+Conditions (printed too): the convergence study with the kernel interpreted (solver.jit =
+false; it is no timing), the cost figure with the default (solver.jit = "auto": the linear
+axial-free compiled from a warm cache, the nonlinear transverse-free interpreted), BLAS
+pinned to one thread, CPU time by time.process_time, best of five repeats.
 """
 
 from __future__ import annotations
@@ -21,9 +23,11 @@ from pathlib import Path
 from fem_impact.compare.convergence import cost
 from fem_impact.compare.convergence.study import convergence_study
 from fem_impact.compare.report import figures
+from fem_impact.kernel import jit
 
 OUT = Path("docs/figures")
 INTERPRETED = ["solver.jit=false"]
+KERNEL = {"axial-free": "compiled core", "transverse-free": "interpreted"}     # what "auto" runs
 REPEATS = 5           # best of: a shared machine's load inflates single CPU times
 
 
@@ -36,9 +40,10 @@ def convergence(out: Path) -> list:
 
 def accuracy_cost(out: Path) -> dict:
     with cost.pinned_blas():
-        fronts = {scene: {f"{method} (interpreted)" if method == cost.MODAL else method: rows
+        jit.warm_up()                    # the compiled core compiled or loaded before timing
+        fronts = {scene: {f"{method} ({KERNEL[scene]})" if method == cost.MODAL else method: rows
                           for (method, _), rows in cost.pareto(scene, (30,), (1e-4, 1e-6, 1e-8),
-                                                               repeats=REPEATS, jit=False).items()}
+                                                               repeats=REPEATS).items()}
                   for scene in ("axial-free", "transverse-free")}
     out.write_bytes(figures.pareto_figure(fronts))
     return fronts
@@ -55,8 +60,9 @@ def main(which=("convergence", "cost")) -> int:
         print(f"  wrote {OUT / 'convergence.png'}")
     if "cost" in which:
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
-        print("|e − e_ref| and CPU time per run, 30 modes, kernel interpreted (solver.jit=false, "
-              f"numba not used), BLAS on one thread, best of {REPEATS}; {os.cpu_count()} cores, load "
+        print("|e − e_ref| and CPU time per run, 30 modes, the default solver.jit = \"auto\" (the "
+              "linear axial-free compiled, cache warm; the nonlinear transverse-free interpreted), "
+              f"BLAS on one thread, best of {REPEATS}; {os.cpu_count()} cores, load "
               f"average {load} (1, 5, 15 min) at the start:")
         for scene, methods in accuracy_cost(OUT / "cost.png").items():
             for method, rows in methods.items():

@@ -54,7 +54,7 @@ class RigidBodyModel:
         """(p (kg·m/s), H about the reference point (kg·m²/s), I about it, cm offset)."""
         return self.mass * qd[:2], self.inertia * qd[2], self.inertia, np.zeros(2)
 
-    def point(self, q, material=None, shape=None):
+    def point(self, q, material=None, shape=None, y=0.0):
         return eq.rigid_point(q)
 
     def kinetic_energy(self, q, qd):
@@ -101,8 +101,9 @@ class FlexibleModel:
         """Natural frequencies of the modes in a fixed frame, rad/s."""
         return np.sqrt(self.k_diag / self.m_diag)
 
-    def shape_matrix(self, x: float) -> np.ndarray:
-        """S(x): (2, n) local displacement per modal coordinate at material point x."""
+    def shape_matrix(self, x: float, y: float = 0.0) -> np.ndarray:
+        """S(x): (2, n) local displacement per modal coordinate at material point x (a 1D
+        body's section moves as its mid-line point: y is not used)."""
         rows = np.zeros((2, self.n))
         start = 0
         for modes, kind in zip(self.modes, self.kinds):
@@ -148,11 +149,15 @@ class FlexibleModel:
         c = self.first_moment(q[3:])
         return gen[:2], gen[2], M_rr[2, 2], rotation(q[2]) @ c / self.mass
 
-    def point(self, q, x, shape=None):
-        """Global position of material point x and its Jacobian (2, 3+n).
+    def point(self, q, x, shape=None, y=0.0):
+        """Global position of material point (x, y) and its Jacobian (2, 3+n).
 
-        shape: S(x) if already known (contacts evaluate it once)."""
-        return eq.flexible_point(q, x, self.shape_matrix(x) if shape is None else shape)
+        shape: S(x, y) if already known (contacts evaluate it once)."""
+        return eq.flexible_point(q, x, self.shape_matrix(x, y) if shape is None else shape, y)
+
+    def material_point(self, position, outward):
+        """(x, y) of the contact point at material coordinate `position`: the mid-line."""
+        return float(position), 0.0
 
     def strain_energy(self, q):
         return 0.5 * (self.k_diag * q[3:]) @ q[3:]
@@ -163,6 +168,9 @@ def rigid_body_model(body: RigidBody) -> RigidBodyModel:
 
 
 def flexible_model(body: FlexibleBody) -> FlexibleModel:
+    if body.theory == "plane-stress":
+        from fem_impact.plane_stress import plane_stress_model
+        return plane_stress_model(body)
     path = f"bodies.{body.name}"
     rho_a = body.mass_per_length
     sets, kinds, rigid = [], [], []

@@ -25,6 +25,7 @@ class Side:
     ground_point: Optional[np.ndarray] = None
     shape: Optional[np.ndarray] = None   # S(material) of a flexible body, evaluated once
     label: str = "the ground"           # for messages: "striker", "rod's point at x = 0.19 m"
+    material_y: float = 0.0             # the point's y off the mid-line (a plane-stress face), m
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class ContactModel:
         if side.body is None:
             return side.ground_point, None
         qs = q[side.offset:side.offset + side.ndof]
-        return models[side.body].point(qs, side.material, side.shape)
+        return models[side.body].point(qs, side.material, side.shape, side.material_y)
 
     @property
     def turns_with_b(self):

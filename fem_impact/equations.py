@@ -135,11 +135,13 @@ def flexible_gravity_force(q, mass, c0, sbar, g):
     return out
 
 
-def flexible_point(q, x, shape):
-    """Global position of material point x (m) and its Jacobian (2, 3 + n); shape = S(x)."""
+def flexible_point(q, x, shape, y=0.0):
+    """Global position of material point (x, y) (m) and its Jacobian (2, 3 + n); shape =
+    S(x, y). y = 0 on the mid-line (every point of a 1D body; plane-stress faces are not)."""
     A = rotation(q[2])
     u = shape @ q[3:]
     u[0] += x
+    u[1] += y
     jac = np.empty((2, q.shape[0]))
     jac[0, 0], jac[0, 1], jac[1, 0], jac[1, 1] = 1.0, 0.0, 0.0, 1.0
     jac[0, 2] = A[0, 0] * -u[1] + A[0, 1] * u[0]             # A J u

@@ -122,6 +122,17 @@ def element_count(value, path):
     return integer(value, path, maximum=MAX_ELEMENTS)
 
 
+def element_grid(value, path):
+    """[nx, ny] elements of a generated plane-stress rectangle (along, across)."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise SceneError(path, f"a plane-stress body takes [nx, ny] (elements along and across), "
+                         f"got {shown(value)}")
+    nx, ny = (integer(v, f"{path}[{i}]") for i, v in enumerate(value))
+    if nx * ny > MAX_ELEMENTS:
+        raise SceneError(path, f"{nx} × {ny} elements is above {MAX_ELEMENTS}")
+    return (nx, ny)
+
+
 def length(value, path):
     """Body length (m)."""
     return in_range(value, path, LENGTH_RANGE, "m", "slender bodies from a micrometre "

@@ -5,7 +5,8 @@ Per body b: its first full coordinate `off[b]`, its modes `moff[b]:moff[b] + nmo
 concatenated modal arrays, its free reference rows `ref[b, :nref[b]]` (local 0..2) and the
 reduced positions of its free coordinates `pos[posoff[b]:posoff[b + 1]]`. Per contact k and
 side j (0 = A, 1 = B): the body (−1 for the ground), the material point and S(x) of a
-flexible side (`shape[k, j]`, zero outside that body's modes).
+flexible side (`shape[k, j]`, zero outside that body's modes) and its y off the mid-line (`side_y`,
+zero but on the face of a plane-stress body).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ Layout = namedtuple("Layout", [
     "sbar", "s_x", "m_tf", "m_diag", "k_diag", "c_diag", "gyro",
     "nfull", "free", "q_base", "qd_base",
     "deformation", "rotation_terms", "quadratic", "gravity_on", "damping_on", "g",
-    "nc", "side_body", "side_x", "shape", "ground", "normal0", "flat", "theta_b0",
+    "nc", "side_body", "side_x", "side_y", "shape", "ground", "normal0", "flat", "theta_b0",
     "stiffness",
 ])
 
@@ -56,6 +57,7 @@ def build_layout(system) -> Layout:
     nc = len(contacts)
     side_body = -np.ones((nc, 2), dtype=np.int64)
     side_x = np.zeros((nc, 2))
+    side_y = np.zeros((nc, 2))           # off the mid-line: plane-stress faces only
     shape = np.zeros((nc, 2, 2, nm))
     ground = np.zeros((nc, 2))
     for k, c in enumerate(contacts):
@@ -66,6 +68,7 @@ def build_layout(system) -> Layout:
             side_body[k, j] = side.body
             if side.shape is not None:
                 side_x[k, j] = side.material
+                side_y[k, j] = side.material_y
                 b = side.body
                 shape[k, j, :, moff[b]:moff[b] + nmod[b]] = side.shape
     return _contiguous(Layout(
@@ -82,7 +85,7 @@ def build_layout(system) -> Layout:
         bool(eff["deformation_dependent_inertia"]), bool(eff["rotation_dependent_inertia"]),
         bool(eff["quadratic_velocity"]), bool(eff["gravity"]), bool(eff["modal_damping"]),
         np.asarray(system.gravity, float),
-        nc, side_body, side_x, shape, ground,
+        nc, side_body, side_x, side_y, shape, ground,
         np.array([c.normal0 for c in contacts], float).reshape(nc, 2),
         np.array([c.turns_with_b for c in contacts]), np.array([c.theta_b0 for c in contacts], float),
         np.array([c.stiffness for c in contacts], float),

@@ -38,7 +38,7 @@ def side_point(L, k, j, q):
     qb = q[L.off[b]:L.off[b] + 3 + L.nmod[b]]
     if L.flexible[b]:
         sl = slice(L.moff[b], L.moff[b] + L.nmod[b])
-        return eq.flexible_point(qb, L.side_x[k, j], L.shape[k, j][:, sl])
+        return eq.flexible_point(qb, L.side_x[k, j], L.shape[k, j][:, sl], L.side_y[k, j])
     return eq.rigid_point(qb)
 
 

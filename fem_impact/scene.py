@@ -21,8 +21,8 @@ class ModeSpec:
     source: str = "analytic"          # "analytic" | "fe"
     damping_ratio: float = 0.0        # modal damping ζ, dimensionless
     element: Optional[str] = None     # FE only: "P1", "P2", "hermite", ...
-    elements: Optional[int] = None    # FE only: uniform mesh with this many elements
-    mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path)
+    elements: Optional[int] = None    # FE only: uniform mesh with this many elements ([nx, ny] in plane stress)
+    mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path; 2D in plane stress)
     mass: Optional[str] = None        # FE only: "consistent" (default) | "blended"
 
 
@@ -63,6 +63,8 @@ class FlexibleBody:
     held: tuple
     moment_of_inertia: Optional[float] = None   # override of ρA L³/3 about x=0, kg·m²
     poisson_ratio: float = 0.3
+    theory: Optional[str] = None      # None: the family's 1D theory; "plane-stress" (docs/plane-stress.md)
+    height: Optional[float] = None    # plane stress: in-plane depth h (m); thickness = area / h
 
     @property
     def mass_per_length(self) -> float:

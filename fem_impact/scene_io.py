@@ -27,7 +27,9 @@ _COMMON = {"kind", "position", "angle", "velocity", "angular_velocity", "held",
            "youngs_modulus", "poisson_ratio", "mass", "moment_of_inertia", "description"}
 _RIGID_KEYS = _COMMON
 _FLEX_KEYS = _COMMON | {"length", "area", "density", "second_moment_of_area", "modes",
-                        "axial_modes"}
+                        "axial_modes", "theory", "height"}
+THEORIES = ("bar", "euler-bernoulli", "timoshenko", "plane-stress")
+_PLANE_MODE_KEYS = {"family", "count", "source", "damping_ratio", "elements", "mesh"}
 _CONTACT_KEYS = {"bodies", "normal", "stiffness", "radius", "position", "surface",
                  "ground_point", "ground_youngs_modulus", "ground_poisson_ratio",
                  "description"} | LAW_KEYS
@@ -170,6 +172,9 @@ def _flexible(name, t, path, motion, youngs):
         f.density(density, f"{path}.mass")       # the density it implies must be real too
     else:
         raise SceneError(f"{path}.density", "give density (kg/m³) or mass (kg)")
+    theory = _theory(t, path)
+    if theory == "plane-stress":
+        return _plane_stress(name, t, path, motion, youngs, length, area, density)
     modes = _modes(t["modes"], f"{path}.modes")
     axial = None if "axial_modes" not in t else _modes(t["axial_modes"], f"{path}.axial_modes")
     if axial and (not axial.family.startswith("bar") or modes.family.startswith("bar")):
@@ -181,12 +186,67 @@ def _flexible(name, t, path, motion, youngs):
         raise SceneError(f"{path}.second_moment_of_area", "beam modes need EI: give the second moment of area (m⁴)")
     inertia = t.get("moment_of_inertia")
     _check_held_motion(motion, path)
+    if "height" in t:
+        raise SceneError(f"{path}.height", 'applies to theory = "plane-stress" only')
+    if theory is not None and theory != ("euler-bernoulli" if bending else "bar"):
+        raise SceneError(f"{path}.theory", f"{theory!r} does not describe {modes.family!r} modes: give "
+                         f"{'euler-bernoulli' if bending else 'bar'!r} or \"plane-stress\"")
     return FlexibleBody(
         name=name, length=length, area=area, density=density, youngs_modulus=youngs,
         second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
         modes=modes, axial_modes=axial,
         moment_of_inertia=None if inertia is None else f.moment_of_inertia(inertia, f"{path}.moment_of_inertia"),
-        **motion)
+        theory=theory, **motion)
+
+
+def _theory(t, path):
+    """The body's `theory`, or None for the 1D theory of its family."""
+    if "theory" not in t:
+        return None
+    theory = f.choice(t["theory"], f"{path}.theory", THEORIES)
+    if theory == "timoshenko":
+        raise SceneError(f"{path}.theory", '"timoshenko" is not available in this build; use '
+                         '"euler-bernoulli" or "plane-stress"')
+    return theory
+
+
+def _plane_stress(name, t, path, motion, youngs, length, area, density):
+    """A plane-stress body (docs/plane-stress.md): modes from a 2D mesh, thickness area/height."""
+    for key in ("axial_modes", "moment_of_inertia"):
+        if key in t:
+            raise SceneError(f"{path}.{key}", 'does not apply to theory = "plane-stress" (its modes '
+                             "carry axial and bending motion, and I_O comes from the mesh); remove it")
+    mpath = f"{path}.modes"
+    mt = t["modes"]
+    f.check_keys(mt, _PLANE_MODE_KEYS, mpath)
+    if "family" not in mt or "count" not in mt:
+        raise SceneError(mpath, 'needs family and count, e.g. {family = "bar-free-free", count = 80}')
+    if mt.get("source", "fe") != "fe":
+        raise SceneError(f"{mpath}.source", 'plane-stress modes are FE modes: give "fe" or leave it out')
+    if "elements" in mt and "mesh" in mt:
+        raise SceneError(f"{mpath}.elements", "give either elements (a generated rectangle) or mesh, not both")
+    spec = ModeSpec(
+        family=f.choice(mt["family"], f"{mpath}.family", FAMILIES),
+        count=f.mode_count(mt["count"], f"{mpath}.count"), source="fe",
+        damping_ratio=f.damping_ratio(mt.get("damping_ratio", 0.0), f"{mpath}.damping_ratio"),
+        elements=None if "elements" not in mt else f.element_grid(mt["elements"], f"{mpath}.elements"),
+        mesh=None if "mesh" not in mt else f.string(mt["mesh"], f"{mpath}.mesh"))
+    second = t.get("second_moment_of_area")
+    if "height" in t:
+        height = f.length(t["height"], f"{path}.height")
+    elif second is not None:      # the rectangle of this area and second moment: I = A h²/12
+        height = math.sqrt(12.0 * f.second_moment(second, f"{path}.second_moment_of_area") / area)
+    else:
+        raise SceneError(f"{path}.height", 'theory = "plane-stress" needs the in-plane depth h (m); '
+                         "the thickness is area / height")
+    if height > length:
+        raise SceneError(f"{path}.height", f"{height:g} m is above the length {length:g} m: the body's "
+                         "x axis is its long side")
+    _check_held_motion(motion, path)
+    return FlexibleBody(
+        name=name, length=length, area=area, density=density, youngs_modulus=youngs,
+        second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
+        modes=spec, axial_modes=None, theory="plane-stress", height=height, **motion)
 
 
 def _check_speeds(bodies: dict):

@@ -14,6 +14,7 @@ from functools import cached_property
 import numpy as np
 
 from fem_impact import equations, motion
+from fem_impact.equations import rotation
 from fem_impact.bodies import FlexibleModel, flexible_model, rigid_body_model
 from fem_impact.contact import hertz_energy
 from fem_impact.contact_geometry import ContactModel, Side
@@ -216,14 +217,20 @@ def _contact_model(contact, names, models, offsets, q0) -> ContactModel:
             continue
         i = names.index(name)
         flexible = isinstance(models[i], FlexibleModel)
-        material = contact.position if flexible else None
-        shape = models[i].shape_matrix(material) if flexible else None
-        label = f"{name}'s point at x = {material:g} m" if flexible else name
-        sides.append(Side(i, offsets[i], models[i].ndof, material, shape=shape, label=label))
+        if not flexible:
+            sides.append(Side(i, offsets[i], models[i].ndof, None, label=name))
+            continue
+        # the point faces the other body: outward along n on A, against it on B (frame axes)
+        outward = rotation(q0[offsets[i] + 2]).T @ np.array(contact.normal)
+        x, y = models[i].material_point(contact.position, outward if not sides else -outward)
+        label = f"{name}'s point at x = {x:g} m" + (f", y = {y:g} m" if y else "")
+        sides.append(Side(i, offsets[i], models[i].ndof, x, shape=models[i].shape_matrix(x, y),
+                          label=label, material_y=y))
     if None in sides:
         other = sides[1 - sides.index(None)]
         point = (np.array(contact.ground_point) if contact.ground_point is not None else
-                 models[other.body].point(q0[other.offset:other.offset + other.ndof], other.material)[0])
+                 models[other.body].point(q0[other.offset:other.offset + other.ndof], other.material,
+                                          y=other.material_y)[0])
         sides[sides.index(None)] = Side(None, 0, 0, None, point)
     b = sides[1]
     theta_b0 = q0[b.offset + 2] if b.body is not None else 0.0

@@ -1,0 +1,86 @@
+"""A plane-stress body (`theory = "plane-stress"`) as a FlexibleModel (docs/plane-stress.md).
+
+The body's modes and invariants come from `modal.plane_stress` (FE matrices of a 2D mesh);
+everything the simulator reads (S̄, s_x, m_θf, G, the diagonal modal blocks, S at the
+contact point) has the meaning it has for the 1D bodies (`fem_impact.bodies`), so
+`fem_impact.equations` and the kernel run it unchanged. The frame's origin is the
+mid-line point x = 0 (the struck end, the pin or the clamp), its x axis the mid-line
+through the centre of mass; the contact point is a boundary dof location (x, y).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fem_impact.bodies import FlexibleModel
+from fem_impact.errors import SceneError
+from fem_impact.scene import FlexibleBody
+
+DEFAULT_ACROSS = 2            # elements across the height of a generated rectangle
+
+
+@dataclass(frozen=True)
+class PlaneStressModel(FlexibleModel):
+    """FlexibleModel of a plane-stress body; `fe` holds its `PlaneStressModes`."""
+    fe: object = None
+
+    @property
+    def coupled(self):
+        """G ≠ 0 is assembled only for a body that turns (`plane_stress_model`)."""
+        return self.gyro.shape[0] > 0
+
+    @property
+    def frequencies(self):
+        return self.fe.omega
+
+    def location(self, x, y):
+        from fem_impact.modal.plane_stress import nearest_location
+        return nearest_location(self.fe.body, (x, y), boundary=True)
+
+    def shape_matrix(self, x, y=0.0):
+        """S at the boundary dof location nearest (x, y) (m): (2, n)."""
+        return self.fe.shape(self.location(x, y))
+
+    def material_point(self, position, outward):
+        """(x, y) of the boundary dof location a contact at `position` facing `outward`
+        (unit vector in the frame) touches (`modal.plane_stress.contact_location`)."""
+        from fem_impact.modal.plane_stress import contact_location
+        k = contact_location(self.fe.body, position, outward)
+        x, y = self.fe.body.locations[:, k]
+        return float(x), float(y)
+
+
+def default_elements(body: FlexibleBody, height: float):
+    """[nx, ny] of the generated rectangle when `modes.elements` is not given: two Q2
+    elements across the height, and along the length 3 per mode counted (plus 6), at
+    least L/h so that no element is longer than high."""
+    count = body.modes.count
+    nx = max(int(np.ceil(body.length / height)), 3 * (count + 2))
+    return nx, DEFAULT_ACROSS
+
+
+def plane_stress_model(body: FlexibleBody) -> PlaneStressModel:
+    """The plane-stress model of `body` (its scene fields checked by `fem_impact.scene_io`)."""
+    from fem_impact.modal import plane_stress as ps
+    path = f"bodies.{body.name}"
+    spec = body.modes
+    height = body.height
+    try:
+        if spec.mesh is not None:
+            mesh = ps.read_plane_mesh(spec.mesh, body.length)
+        else:
+            nx, ny = spec.elements if spec.elements is not None else default_elements(body, height)
+            mesh = ps.rectangle(body.length, height, nx, ny)
+        fe_body = ps.assemble(mesh, body.density, body.area / height, body.youngs_modulus,
+                              body.poisson_ratio)
+        attachment = ps.FAMILY_ATTACHMENT[spec.family]
+        modes = ps.frame_modes(fe_body, spec.count, attachment)
+    except ValueError as exc:
+        raise SceneError(f"{path}.modes", str(exc)) from None
+    inv = ps.frame_invariants(modes, gyroscopic="theta" not in body.held)
+    c_diag = 2.0 * spec.damping_ratio * modes.omega * inv.m_diag
+    return PlaneStressModel(body.name, inv.mass, body.length, float(inv.first_moment[0]),
+                            inv.inertia_origin, (), (), inv.sbar, inv.s_x, inv.m_theta_f,
+                            inv.m_diag, inv.k_diag, c_diag, inv.gyro, fe=modes)

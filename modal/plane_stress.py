@@ -1,0 +1,321 @@
+"""Plane-stress bodies from a 2D mesh: FE matrices, modes in the floating frame, invariants.
+
+A body of in-plane extent 0 ≤ x ≤ L (x = 0 the clamp, the pin or the struck end, as in
+`modal.modeset`) and constant out-of-plane thickness t (m) is meshed in the (x, y) plane
+with its mid-line (the frame's x axis) through the centre of mass: a generated rectangle
+[0, L] × [−h/2, h/2] (`rectangle`), or a meshio file (`read_plane_mesh`) shifted in y so
+that its area centroid lies on y = 0 (then the first moment c₀ = (∫ρt x dA, 0), which
+`fem_impact.equations` assumes).
+
+Elements: biquadratic Lagrange quads (ElementQuad2, 9 nodes) on quad meshes, quadratic
+triangles (ElementTriP2) on triangle meshes, both as vector elements; quadratic fields
+bend without the shear locking of bilinear quads, and the consistent mass integrates
+quadratic rigid fields exactly (so the rigid invariants are exact, docs/plane-stress.md).
+
+Plane-stress law: σ = D ε with the 2D Lamé constants λ* = 2λμ/(λ + 2μ) = Eν/(1 − ν²) and μ.
+
+Modes (`frame_modes`): the lowest elastic eigenpairs of K φ = ω² M φ with the attachment's
+constraints, by `modal.fe_eigen.lowest_eigenpairs` (shift-invert ARPACK from a seeded v0
+above 600 DOFs, so runs are deterministic), the rigid fields projected out and one
+Rayleigh–Ritz step, so ΦᵀMΦ = m·I and ΦᵀKΦ = diag(m ω²) to round-off. Normalisation as
+in `modal.modeset`: every mode's modal mass equals the body mass m (dimensionless modes).
+
+Attachments (the frame conventions of the 1D families):
+    "free-free"    no constraint; the 3 rigid fields (translations, rotation) removed, so
+                   S̄ = m_θf = 0 (the free bar's convention: origin at x = 0, free–free modes)
+    "pinned-free"  the mid-line point (0, 0) held in x and y; the rotation about it removed
+    "cantilever"   the whole end face x = 0 held (a clamp; holding one point of a 2D
+                   continuum leaves the rotation about it free)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import scipy.linalg as sla
+from skfem import Basis, BilinearForm, ElementQuad2, ElementTriP2, ElementVector, MeshQuad, MeshTri, asm
+from skfem.helpers import dot
+from skfem.models.elasticity import linear_elasticity
+
+from fem_impact.modal.fe_eigen import lowest_eigenpairs
+from fem_impact.modal.fe_mesh import _meshio_read, resolve_mesh_path
+
+ATTACHMENTS = ("free-free", "pinned-free", "cantilever")
+RIGID_LEFT = {"free-free": 3, "pinned-free": 1, "cantilever": 0}
+# The attachment each 1D family's frame stands for (so a scene keeps its family).
+FAMILY_ATTACHMENT = {"bar-free-free": "free-free", "beam-free-free": "free-free",
+                     "beam-pinned-free": "pinned-free", "beam-cantilever": "cantilever",
+                     "bar-clamped-free": "cantilever"}
+_TOL = 1e-9   # relative to the body's length: coordinates that coincide
+
+
+def rectangle(length: float, height: float, nx: int, ny: int) -> MeshQuad:
+    """nx × ny equal quads on [0, L] × [−h/2, h/2] (m)."""
+    if not (length > 0 and height > 0):
+        raise ValueError(f"length and height must be positive (m), got {length!r}, {height!r}")
+    for name, n in (("nx", nx), ("ny", ny)):
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"{name} must be a positive whole number of elements, got {n!r}")
+    return MeshQuad.init_tensor(np.linspace(0.0, length, nx + 1),
+                                np.linspace(-0.5 * height, 0.5 * height, ny + 1))
+
+
+def read_plane_mesh(mesh, length: float | None = None):
+    """A 2D mesh of triangles or quads read with meshio (a path, or a file under `meshes/`),
+    shifted in y so its area centroid is on y = 0. Raises ValueError naming the file."""
+    path = resolve_mesh_path(mesh)
+    data = _meshio_read(path)
+    kinds = {b.type for b in data.cells} - {"vertex", "line"}
+    if kinds not in ({"triangle"}, {"quad"}):
+        raise ValueError(f"mesh {str(path)!r} has cells {', '.join(sorted(kinds)) or '(none)'}: "
+                         "a plane-stress body needs a 2D mesh of only 'triangle' or only 'quad' cells")
+    kind = kinds.pop()
+    points = np.asarray(data.points, float)
+    if points.shape[1] > 2 and np.abs(points[:, 2:]).max() > _TOL * np.ptp(points[:, 0]):
+        raise ValueError(f"mesh {str(path)!r} is not planar: its points have z ≠ 0")
+    cells = np.concatenate([b.data for b in data.cells if b.type == kind]).T
+    used = np.unique(cells)
+    points, cells = points[used, :2], np.searchsorted(used, cells)
+    cls = MeshTri if kind == "triangle" else MeshQuad
+    if kind == "triangle":   # skfem wants counter-clockwise triangles
+        a, b, c = (points[cells[i]] for i in range(3))
+        u, v = b - a, c - a
+        cw = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0] < 0
+        cells[1:, cw] = cells[[2, 1]][:, cw]
+    out = cls(points.T.copy(), cells.astype(np.int64))
+    x = out.p[0]
+    if length is not None and (abs(x.min()) > _TOL * length or abs(x.max() - length) > _TOL * length):
+        raise ValueError(f"mesh {str(path)!r} spans x = {x.min():g}..{x.max():g} m but the body "
+                         f"length is {length:g} m: mesh the body on 0 <= x <= length")
+    area_basis = Basis(out, ElementTriP2() if kind == "triangle" else ElementQuad2())
+    ones = area_basis.zeros() + 1.0
+    area = float(ones @ _scalar_mass(area_basis) @ ones)
+    centroid = float(area_basis.doflocs[1] @ _scalar_mass(area_basis) @ ones) / area
+    return out.translated((0.0, -centroid))
+
+
+@BilinearForm
+def _mass_form(u, v, w):
+    return dot(u, v)
+
+
+def _scalar_mass(basis):
+    return asm(BilinearForm(lambda u, v, w: u * v), basis)
+
+
+@dataclass(frozen=True)
+class PlaneStressBody:
+    """FE discretisation of a plane-stress body: sparse mass (kg) and stiffness (N/m) of
+    the vector field, and the dof indices of its x and y components at each dof location."""
+    mesh: object
+    basis: object
+    mass_matrix: object             # ρ t ∫ NᵀN dA
+    stiffness_matrix: object        # t ∫ Bᵀ D B dA
+    thickness: float                # m
+    density: float                  # kg/m³
+    youngs_modulus: float           # Pa
+    poisson_ratio: float
+    ix: np.ndarray                  # x-component dof of each dof location
+    iy: np.ndarray                  # y-component dof of the same location
+
+    @property
+    def locations(self) -> np.ndarray:
+        """(2, nloc) positions of the dof locations in the frame (m)."""
+        return self.basis.doflocs[:, self.ix]
+
+    @property
+    def length(self) -> float:
+        return float(self.mesh.p[0].max())
+
+    @cached_property
+    def fields(self):
+        """Dof vectors of e_x, e_y, the position x̄ = (x, y) and J x̄ = (−y, x)."""
+        n = self.basis.N
+        ex, ey, pos = np.zeros(n), np.zeros(n), np.zeros(n)
+        ex[self.ix], ey[self.iy] = 1.0, 1.0
+        x, y = self.locations
+        pos[self.ix], pos[self.iy] = x, y
+        return ex, ey, pos, self.turn(pos)
+
+    def turn(self, v):
+        """J v dof-wise (J the 90° rotation): exact, the field is nodal and J constant."""
+        out = np.empty_like(v)
+        out[self.ix], out[self.iy] = -v[self.iy], v[self.ix]
+        return out
+
+    @cached_property
+    def boundary_locations(self) -> np.ndarray:
+        """Indices (into `locations`) of the dof locations on the mesh boundary."""
+        dofs = self.basis.get_dofs(self.mesh.boundary_facets()).flatten()
+        return np.nonzero(np.isin(self.ix, dofs))[0]
+
+
+def assemble(mesh, density: float, thickness: float, youngs_modulus: float,
+             poisson_ratio: float) -> PlaneStressBody:
+    """Mass and stiffness of the body on `mesh` (SI units)."""
+    quad = isinstance(mesh, MeshQuad)
+    basis = Basis(mesh, ElementVector(ElementQuad2() if quad else ElementTriP2()))
+    mu = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
+    lam_plane = youngs_modulus * poisson_ratio / (1.0 - poisson_ratio ** 2)   # 2λμ/(λ+2μ)
+    K = thickness * asm(linear_elasticity(lam_plane, mu), basis)
+    M = density * thickness * asm(_mass_form, basis)
+    ix, iy = basis.split_indices()
+    if not np.allclose(basis.doflocs[:, ix], basis.doflocs[:, iy]):
+        raise RuntimeError("vector element's x and y dofs are not at the same locations")
+    return PlaneStressBody(mesh, basis, M.tocsr(), K.tocsr(), float(thickness), float(density),
+                           float(youngs_modulus), float(poisson_ratio), ix, iy)
+
+
+@dataclass(frozen=True)
+class PlaneStressModes:
+    """The elastic modes of a plane-stress body in its frame."""
+    body: PlaneStressBody
+    attachment: str
+    phi: np.ndarray                 # (ndof, n) dimensionless, ΦᵀMΦ = m I
+    omega: np.ndarray               # (n,) rad/s, ascending
+    held_dofs: np.ndarray           # constrained dofs
+
+    @property
+    def count(self) -> int:
+        return self.phi.shape[1]
+
+    def shape(self, location: int) -> np.ndarray:
+        """S at dof location `location`: (2, n) displacement per modal coordinate."""
+        return np.vstack([self.phi[self.body.ix[location]], self.phi[self.body.iy[location]]])
+
+    def displacements(self, q) -> np.ndarray:
+        """(2, nloc) displacement field of modal coordinates q at every dof location (m)."""
+        u = self.phi @ q
+        return np.vstack([u[self.body.ix], u[self.body.iy]])
+
+
+def held_dofs(body: PlaneStressBody, attachment: str) -> np.ndarray:
+    """Dofs the attachment holds (see the module docstring)."""
+    if attachment not in ATTACHMENTS:
+        raise ValueError(f"attachment must be one of {', '.join(ATTACHMENTS)}, got {attachment!r}")
+    x, y = body.locations
+    if attachment == "free-free":
+        return np.zeros(0, dtype=np.int64)
+    if attachment == "pinned-free":
+        k = nearest_location(body, (0.0, 0.0))
+        if np.hypot(x[k], y[k]) > _TOL * body.length:
+            raise ValueError("the pinned frame needs a node at the mid-line point (0, 0): "
+                             "use an even number of elements across the height or a mesh with that node")
+        return np.array([body.ix[k], body.iy[k]])
+    face = np.nonzero(np.abs(x) <= _TOL * body.length)[0]
+    return np.sort(np.concatenate([body.ix[face], body.iy[face]]))
+
+
+def nearest_location(body: PlaneStressBody, point, boundary: bool = False) -> int:
+    """Index of the dof location nearest `point` (m), among the boundary ones if asked."""
+    candidates = body.boundary_locations if boundary else np.arange(body.ix.shape[0])
+    d = np.hypot(*(body.locations[:, candidates] - np.asarray(point, float)[:, None]))
+    return int(candidates[np.argmin(d)])
+
+
+def contact_location(body: PlaneStressBody, x: float, outward) -> int:
+    """The boundary dof location where a contact at material x, facing `outward` (a unit
+    vector in the frame), touches: the mid-line end point (x, 0) for a contact along the
+    body's axis, else the face point at x on the side `outward` points to."""
+    outward = np.asarray(outward, float)
+    if abs(outward[0]) >= abs(outward[1]):
+        return nearest_location(body, (x, 0.0), boundary=True)
+    xs, ys = body.locations[:, body.boundary_locations]
+    near = np.abs(xs - x) <= np.abs(xs - x).min() + _TOL * body.length
+    side = ys[near].max() if outward[1] > 0 else ys[near].min()
+    return nearest_location(body, (x, side), boundary=True)
+
+
+def rigid_fields(body: PlaneStressBody, attachment: str) -> np.ndarray:
+    """M-orthonormal ((1/m) RᵀMR = I) rigid fields the attachment leaves free (ndof, r)."""
+    ex, ey, pos, jpos = body.fields
+    M = body.mass_matrix
+    if attachment == "cantilever":
+        return np.zeros((M.shape[0], 0))
+    if attachment == "pinned-free":
+        R = jpos[:, None]                    # rotation about the pin (0, 0)
+    else:
+        R = np.column_stack([ex, ey, jpos])
+    # Gram–Schmidt in the M inner product (the rotation loses its translation part)
+    mass = float(ex @ M @ ex)
+    out = []
+    for v in R.T:
+        for r in out:
+            v = v - r * (r @ M @ v) / mass
+        out.append(v * np.sqrt(mass / (v @ M @ v)))
+    return np.column_stack(out)
+
+
+def frame_modes(body: PlaneStressBody, count: int, attachment: str) -> PlaneStressModes:
+    """The `count` lowest elastic modes in the attachment's frame (module docstring)."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+        raise ValueError(f"count must be a positive whole number, got {count!r}")
+    held = held_dofs(body, attachment)
+    free = np.setdiff1d(np.arange(body.basis.N), held)
+    nr = RIGID_LEFT[attachment]
+    if count + nr > free.shape[0] - 1:
+        raise ValueError(f"{count} modes need a finer mesh: it has {free.shape[0]} free DOFs")
+    M, K = body.mass_matrix, body.stiffness_matrix
+    Mf, Kf = M[free][:, free], K[free][:, free]
+    # shift-invert point well below the first elastic eigenvalue: a tenth of the slender
+    # free beam's (4.73/L)⁴ E h²/(12 ρ), h the mesh's height
+    L, h = body.length, float(np.ptp(body.mesh.p[1]))
+    shift = 0.1 * (4.73 / L) ** 4 * body.youngs_modulus * h * h / (12.0 * body.density)
+    _, vec = lowest_eigenpairs(Kf, Mf, count + nr, shift)
+    V = np.zeros((body.basis.N, vec.shape[1]))
+    V[free] = vec
+    R = rigid_fields(body, attachment)
+    mass = float(body.fields[0] @ M @ body.fields[0])
+    W = V - R @ (R.T @ (M @ V)) / mass
+    # keep the `count` directions with the most M-norm left (the rigid ones are gone)
+    gram = W.T @ (M @ W)
+    w, U = np.linalg.eigh(0.5 * (gram + gram.T))
+    B = W @ (U[:, ::-1][:, :count] / np.sqrt(w[::-1][:count]))
+    A, Mb = B.T @ (K @ B), B.T @ (M @ B)
+    lam, Y = sla.eigh(0.5 * (A + A.T), 0.5 * (Mb + Mb.T))
+    phi = B @ Y
+    phi *= np.sqrt(mass / np.einsum("ij,ij->j", phi, M @ phi))
+    big = np.argmax(np.abs(phi), axis=0)               # deterministic sign: largest entry > 0
+    phi *= np.sign(phi[big, np.arange(count)])
+    return PlaneStressModes(body, attachment, phi, np.sqrt(np.clip(lam, 0.0, None)), held)
+
+
+@dataclass(frozen=True)
+class FrameInvariants:
+    """What the floating-frame equations need of a plane-stress body (SI units):
+
+    mass            m = ∫ρt dA                                  kg
+    first_moment    c₀ = ∫ρt x̄ dA  (2,), c₀_y = 0 by centring    kg·m
+    inertia_origin  I_O = ∫ρt x̄·x̄ dA about the frame origin     kg·m²
+    sbar            S̄ = ∫ρt S dA  (2, n)                        kg
+    s_x             ∫ρt x̄ᵀS dA  (n,)                            kg·m
+    m_theta_f       ∫ρt (J x̄)ᵀS dA = ∫ρt (x S_y − y S_x) dA      kg·m
+    m_diag, k_diag  diag ΦᵀMΦ (kg), diag ΦᵀKΦ (N/m)
+    gyro            G = ∫ρt SᵀJS dA  (n, n), antisymmetric, (0, 0) unless asked
+    """
+    mass: float
+    first_moment: np.ndarray
+    inertia_origin: float
+    sbar: np.ndarray
+    s_x: np.ndarray
+    m_theta_f: np.ndarray
+    m_diag: np.ndarray
+    k_diag: np.ndarray
+    gyro: np.ndarray
+
+
+def frame_invariants(modes: PlaneStressModes, gyroscopic: bool) -> FrameInvariants:
+    """The invariants from the FE matrices; G only when `gyroscopic` (a turning body)."""
+    body, phi = modes.body, modes.phi
+    M = body.mass_matrix
+    ex, ey, pos, jpos = body.fields
+    Mphi = M @ phi
+    mass = float(ex @ M @ ex)
+    gyro = phi.T @ (M @ body.turn(phi)) if gyroscopic else np.zeros((0, 0))
+    return FrameInvariants(
+        mass, np.array([ex @ M @ pos, ey @ M @ pos]), float(pos @ M @ pos),
+        np.vstack([ex @ Mphi, ey @ Mphi]), pos @ Mphi, jpos @ Mphi,
+        np.einsum("ij,ij->j", phi, Mphi), np.einsum("ij,ij->j", phi, body.stiffness_matrix @ phi),
+        0.5 * (gyro - gyro.T) if gyroscopic else gyro)

@@ -1,0 +1,154 @@
+"""Plane-stress bodies: FE invariants against closed forms, frame conventions, scene fields."""
+
+from __future__ import annotations
+
+import meshio
+import numpy as np
+import pytest
+from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, asm
+
+from fem_impact import SceneError, load_scene
+from fem_impact.modal import plane_stress as ps
+from fem_impact.system import build_system
+
+L, H, T = 0.5, 0.04, 0.01            # m: a small slender strip
+E, RHO, NU = 7.1e10, 2700.0, 0.3
+MASS = RHO * L * H * T
+
+
+def rigid_closed_form(length, height):
+    """(m, c₀, I_O) of the rectangle [0, L] × [−h/2, h/2] of thickness T."""
+    m = RHO * T * length * height
+    return m, np.array([m * length / 2, 0.0]), m * (length**2 / 3 + height**2 / 12)
+
+
+def check_rigid(body, length, height):
+    m, c0, inertia = rigid_closed_form(length, height)
+    inv = ps.frame_invariants(ps.frame_modes(body, 4, "free-free"), gyroscopic=False)
+    # quadratic fields are in the P2/Q2 space and the consistent mass integrates their
+    # products exactly: only round-off is left
+    assert inv.mass == pytest.approx(m, rel=1e-12)
+    assert np.abs(inv.first_moment - c0).max() <= 1e-12 * m * length
+    assert inv.inertia_origin == pytest.approx(inertia, rel=1e-12)
+
+
+def test_rigid_invariants_of_the_generated_rectangle():
+    check_rigid(ps.assemble(ps.rectangle(L, H, 12, 2), RHO, T, E, NU), L, H)
+
+
+def test_rigid_invariants_of_a_triangle_mesh_file_shifted_to_the_centroid(tmp_path):
+    # a rectangle on 0 <= y <= h (not centred), split into triangles: read_plane_mesh
+    # moves it so that the centroid is on y = 0 and the invariants are the centred ones
+    x, y = np.meshgrid(np.linspace(0, L, 9), np.linspace(0, H, 3), indexing="ij")
+    pts = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    idx = np.arange(x.size).reshape(x.shape)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    tris = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, d, c])])  # half clockwise
+    path = tmp_path / "strip.vtk"
+    meshio.write(path, meshio.Mesh(pts, [("triangle", tris)]))
+    mesh = ps.read_plane_mesh(str(path), L)
+    assert mesh.p[1].min() == pytest.approx(-H / 2, abs=1e-15)
+    check_rigid(ps.assemble(mesh, RHO, T, E, NU), L, H)
+
+
+def test_mesh_file_checks(tmp_path):
+    path = tmp_path / "line.vtk"
+    meshio.write(path, meshio.Mesh(np.array([[0, 0, 0], [L, 0, 0.0]]), [("line", np.array([[0, 1]]))]))
+    with pytest.raises(ValueError, match="2D mesh"):
+        ps.read_plane_mesh(str(path))
+
+
+@pytest.fixture(scope="module")
+def body():
+    return ps.assemble(ps.rectangle(L, H, 24, 2), RHO, T, E, NU)
+
+
+@pytest.mark.parametrize("attachment", ps.ATTACHMENTS)
+def test_modes_are_orthonormal_and_in_the_frame(body, attachment):
+    modes = ps.frame_modes(body, 8, attachment)
+    inv = ps.frame_invariants(modes, gyroscopic=True)
+    M, K, phi = body.mass_matrix, body.stiffness_matrix, modes.phi
+    gram, stiff = phi.T @ M @ phi, phi.T @ K @ phi
+    assert np.abs(gram - MASS * np.eye(8)).max() <= 1e-10 * MASS
+    assert np.abs(stiff - np.diag(np.diag(stiff))).max() <= 1e-9 * np.diag(stiff).max()
+    assert np.allclose(inv.k_diag / inv.m_diag, modes.omega**2, rtol=1e-10)
+    assert np.all(np.diff(modes.omega) > 0) and modes.omega[0] > 0
+    scale = MASS * L
+    if attachment == "free-free":          # orthogonal to the three rigid motions
+        assert np.abs(inv.sbar).max() <= 1e-10 * MASS and np.abs(inv.m_theta_f).max() <= 1e-10 * scale
+    if attachment == "pinned-free":        # orthogonal to the rotation about the pin, pin fixed
+        assert np.abs(inv.m_theta_f).max() <= 1e-10 * scale
+        assert np.abs(modes.shape(ps.nearest_location(body, (0, 0)))).max() == 0.0
+        assert np.abs(inv.sbar).max() > 0.1 * MASS
+    if attachment == "cantilever":         # the whole end face held
+        face = np.nonzero(body.locations[0] == 0.0)[0]
+        assert np.abs(modes.displacements(np.ones(8))[:, face]).max() == 0.0
+
+
+def test_gyroscopic_matrix_against_its_own_quadrature(body):
+    """G = ∫ρt SᵀJS from the dof-wise turn equals the bilinear form ρt v·(J u) assembled."""
+    modes = ps.frame_modes(body, 6, "free-free")
+    inv = ps.frame_invariants(modes, gyroscopic=True)
+    form = BilinearForm(lambda u, v, w: RHO * T * (-v[0] * u[1] + v[1] * u[0]))
+    G = modes.phi.T @ asm(form, body.basis) @ modes.phi
+    assert np.abs(inv.gyro - G).max() <= 1e-12 * MASS
+    assert np.abs(inv.gyro + inv.gyro.T).max() == 0.0
+    assert ps.frame_invariants(modes, gyroscopic=False).gyro.shape == (0, 0)
+
+
+def test_triangles_and_quads_agree(body):
+    tri = ps.assemble(ps.rectangle(L, H, 24, 2).to_meshtri(), RHO, T, E, NU)
+    assert isinstance(tri.basis.elem, ElementVector) and isinstance(tri.basis.elem.elem, ElementTriP2)
+    w_quad, w_tri = ps.frame_modes(body, 4, "free-free").omega, ps.frame_modes(tri, 4, "free-free").omega
+    assert np.allclose(w_tri, w_quad, rtol=2e-2)        # same mesh density, different elements
+
+
+def test_contact_point_faces_the_other_body(body):
+    assert np.allclose(body.locations[:, ps.contact_location(body, 0.0, (-1.0, 0.0))], [0.0, 0.0])
+    assert np.allclose(body.locations[:, ps.contact_location(body, 0.375, (0.0, 1.0))], [0.375, H / 2])
+    assert np.allclose(body.locations[:, ps.contact_location(body, 0.4, (0.0, -1.0))], [38 * L / 48, -H / 2])
+
+
+PLANE = ['bodies.rod.theory="plane-stress"', "bodies.rod.height=0.02", "bodies.rod.modes.count=12",
+         "bodies.rod.modes.elements=[40, 2]"]
+
+
+def test_scene_builds_a_plane_stress_body_with_the_1d_mass():
+    scene = load_scene("axial-free", PLANE)
+    rod = scene.bodies["rod"]
+    assert rod.theory == "plane-stress" and rod.height == 0.02 and rod.modes.elements == (40, 2)
+    system = build_system(scene)
+    model = system.models[1]
+    assert model.mass == pytest.approx(4.0, rel=1e-12)
+    assert model.gyro.shape == (0, 0) and not model.coupled       # held θ: no G assembled
+    assert system.contacts[0].b.material == 0.0 and system.contacts[0].b.material_y == 0.0
+
+
+def test_transverse_contact_on_the_face_and_gyro_when_turning():
+    scene = load_scene("transverse-free", ['bodies.beam.theory="plane-stress"', "bodies.beam.modes.count=6",
+                                           "bodies.beam.modes.elements=[20, 2]"])
+    system = build_system(scene)
+    beam, side = system.models[0], system.contacts[0].a
+    h = np.sqrt(12 * 2.1e-8 / 1.92e-4)            # from I = A h²/12
+    assert scene.bodies["beam"].height == pytest.approx(h)
+    assert side.material == pytest.approx(0.19, abs=0.25 / 40) and side.material_y == pytest.approx(h / 2)
+    assert beam.coupled and beam.gyro.shape == (6, 6)
+    # the stop sits at the face point: zero gap at t = 0
+    assert system.contacts[0].indentation(system.models, system.q_base) == pytest.approx(0.0, abs=1e-15)
+    assert system.layout.side_y[0, 0] == side.material_y
+
+
+@pytest.mark.parametrize("override, field, message", [
+    (['bodies.rod.theory="plane-stress"'], "bodies.rod.height", "in-plane depth"),
+    (['bodies.rod.theory="timoshenko"'], "bodies.rod.theory", "not available"),
+    (['bodies.rod.theory="euler-bernoulli"'], "bodies.rod.theory", "does not describe"),
+    (["bodies.rod.height=0.02"], "bodies.rod.height", "plane-stress"),
+    (PLANE[:2] + ["bodies.rod.modes.elements=40"], "bodies.rod.modes.elements", "nx, ny"),
+    (PLANE[:2] + ['bodies.rod.modes.source="analytic"'], "bodies.rod.modes.source", "FE modes"),
+    (PLANE[:2] + ["bodies.rod.moment_of_inertia=1.0"], "bodies.rod.moment_of_inertia", "does not apply"),
+    (PLANE[:2] + ['bodies.rod.modes.mesh="nowhere.vtk"'], "bodies.rod.modes", "neither a file"),
+])
+def test_bad_plane_stress_fields(override, field, message):
+    with pytest.raises(SceneError, match=message) as info:
+        build_system(load_scene("axial-free", override))
+    assert info.value.field == field

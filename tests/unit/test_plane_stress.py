@@ -136,6 +136,10 @@ def test_transverse_contact_on_the_face_and_gyro_when_turning():
     # the stop sits at the face point: zero gap at t = 0
     assert system.contacts[0].indentation(system.models, system.q_base) == pytest.approx(0.0, abs=1e-15)
     assert system.layout.side_y[0, 0] == side.material_y
+    # the point is on the face, h/2 off the mid-line, in the kernel's equations too
+    from fem_impact.motion import side_point
+    point, _ = side_point(system.layout, 0, 0, system.q_base)
+    assert np.allclose(point, [side.material, h / 2], rtol=0, atol=1e-15)
 
 
 @pytest.mark.parametrize("override, field, message", [

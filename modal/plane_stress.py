@@ -319,3 +319,11 @@ def frame_invariants(modes: PlaneStressModes, gyroscopic: bool) -> FrameInvarian
         np.vstack([ex @ Mphi, ey @ Mphi]), pos @ Mphi, jpos @ Mphi,
         np.einsum("ij,ij->j", phi, Mphi), np.einsum("ij,ij->j", phi, body.stiffness_matrix @ phi),
         0.5 * (gyro - gyro.T) if gyroscopic else gyro)
+
+
+def vertex_cells(body: PlaneStressBody):
+    """(vertices (2, nv) m, meshio cell type, cells (ncell, 3|4), x dofs, y dofs at the
+    vertices): the mesh's corner nodes as linear cells, for VTK output."""
+    kind = "quad" if isinstance(body.mesh, MeshQuad) else "triangle"
+    dofs = body.basis.nodal_dofs
+    return body.mesh.p, kind, body.mesh.t.T.astype(np.int64), dofs[0], dofs[1]

@@ -9,6 +9,10 @@ The frame folder gets a fresh ID on every export: replacing S.pvd (one atomic re
 switches from the old frames to the new ones, and the old folder is removed afterwards, so
 S.pvd never points at frames of another export, whenever a write stops.
 
+A plane-stress body (docs/plane-stress.md) is its mesh instead: quad or triangle cells
+through the corner nodes, strain-like arrays NaN on it; `write_plane_modes_vtu` writes its
+mode shapes the same way.
+
 Every frame holds each flexible body as a polyline of line cells through `points` material
 points x = 0..L and each rigid body as one vertex cell at its centre of mass, in global
 coordinates (m, z = 0). Point data (SI units):
@@ -47,6 +51,7 @@ from fem_impact.bodies import FlexibleModel, rotation
 from fem_impact.compare.export.stop_signals import stop_signals_raise
 from fem_impact.contact import hertz_force
 from fem_impact.errors import SceneError
+from fem_impact.plane_stress import PlaneStressModel
 from fem_impact.time_history import body_field, sample_times
 
 
@@ -154,7 +159,53 @@ def write_modes_vtu(modes, path, points=201, scale=None) -> Path:
     return path
 
 
+def write_plane_modes_vtu(modes, path, scale=None) -> Path:
+    """Write the modes of a plane-stress body (`modal.plane_stress.PlaneStressModes`) as one
+    .vtu file of its mesh's cells (quads or triangles through the corner nodes, in the
+    frame's axes, z = 0). Point data per mode i: `displacement_mode_i` (m, scale·S_i; `scale`
+    default 0.1·L as for the 1D modes). Field data: `scale` (m), `frequencies_rad_s`,
+    `length` (m). Written atomically."""
+    from fem_impact.modal.plane_stress import vertex_cells
+    body = modes.body
+    scale = 0.1 * body.length if scale is None else float(scale)
+    path = Path(path)
+    if path.is_dir() or not path.parent.is_dir():
+        raise ValueError(f"path: {str(path)!r} is a directory or its directory does not exist; "
+                         "give a .vtu file name in an existing directory")
+    p, kind, cells, ix, iy = vertex_cells(body)
+    data = {f"displacement_mode_{i + 1}": _vec3(scale * np.column_stack([modes.phi[ix, i], modes.phi[iy, i]]))
+            for i in range(modes.count)}
+    mesh = meshio.Mesh(_vec3(p.T), [(kind, cells)], point_data=data)
+    with atomic_path(path) as tmp:
+        _write_vtu(tmp, mesh, {"scale": [scale], "frequencies_rad_s": modes.omega,
+                               "length": [body.length]})
+    return path
+
+
 # ----------------------------------------------------------------------------- impact frames
+def _plane_points(result, i, y, y0):
+    """Like `_body_points` for a plane-stress body, at its mesh's corner nodes; plus its
+    cells (type, (ncell, 3|4) local indices) and the material x of the nodes."""
+    from fem_impact.modal.plane_stress import vertex_cells
+    system = result.system
+    model = system.models[i]
+    p, kind, cells, ix, iy = vertex_cells(model.fe.body)
+
+    def state(y):
+        q, qd = system.full(y)
+        qs, qds = system.block(i, q), system.block(i, qd)
+        phi = model.fe.phi
+        u = np.vstack([phi[ix] @ qs[3:], phi[iy] @ qs[3:]])
+        du = np.vstack([phi[ix] @ qds[3:], phi[iy] @ qds[3:]])
+        A = rotation(qs[2])
+        local = p + u
+        turn = np.array([[0.0, -1.0], [1.0, 0.0]])
+        pos = qs[:2, None] + A @ local
+        vel = qds[:2, None] + qds[2] * (A @ (turn @ local)) + A @ du
+        return pos.T, (A @ u).T, vel.T
+
+    pos, elastic, vel = state(y)
+    return pos, pos - state(y0)[0], elastic, vel, (kind, cells), p[0]
 def _body_points(result, i, y, y0, x):
     """Positions, displacement, elastic displacement, velocity, strain, curvature of body i."""
     system = result.system
@@ -187,13 +238,23 @@ def frame_meshes(result, times, points=101):
         cells, cell_ids, offset = [], [], 0
         for i, name in enumerate(system.names):
             body = bodies[name]
+            plane = isinstance(system.models[i], PlaneStressModel)
             x = np.linspace(0.0, body.length, points) if flexible[i] else np.zeros(1)
-            pos, disp, elastic, vel, strain, curv = _body_points(result, i, y, y0, x)
+            if plane:       # the mesh's cells; no 1D strain or curvature (NaN there)
+                pos, disp, elastic, vel, (kind, local_cells), x = _plane_points(result, i, y, y0)
+                strain = curv = np.full(len(pos), np.nan)
+            else:
+                pos, disp, elastic, vel, strain, curv = _body_points(result, i, y, y0, x)
             n = len(pos)
             for key, value in (("points", pos), ("displacement", disp),
                                ("elastic_displacement", elastic), ("velocity", vel)):
                 cols[key].append(_vec3(value))
-            if flexible[i]:
+            if plane:
+                for key, value in (("axial_strain", strain), ("axial_stress", strain),
+                                   ("curvature", curv), ("bending_moment", curv)):
+                    cols[key].append(value)
+                cells.append((kind, local_cells + offset))
+            elif flexible[i]:
                 ei = body.youngs_modulus * (body.second_moment_of_area or 0.0)
                 cols["axial_strain"].append(strain)
                 cols["axial_stress"].append(body.youngs_modulus * strain)

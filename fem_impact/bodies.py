@@ -155,6 +155,11 @@ class FlexibleModel:
         shape: S(x, y) if already known (contacts evaluate it once)."""
         return eq.flexible_point(q, x, self.shape_matrix(x, y) if shape is None else shape, y)
 
+    def mode_summary(self):
+        """What `run --json` lists under modes.BODY: one entry per mode set."""
+        return [{"family": ms.family, "count": ms.count, "source": ms.source,
+                 "description": ms.description} for ms in self.modes]
+
     def material_point(self, position, outward):
         """(x, y) of the contact point at material coordinate `position`: the mid-line."""
         return float(position), 0.0

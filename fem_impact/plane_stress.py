@@ -35,6 +35,28 @@ class PlaneStressModel(FlexibleModel):
     def frequencies(self):
         return self.fe.omega
 
+    def modes_for_frequency(self, target):
+        """(modes it has, modes up to `target` rad/s): all if the highest reaches it, else
+        the count scaled by target/ω_max (the strip's axial modes grow linearly in ω, its
+        bending ones like √ω: a linear extrapolation does not under-count)."""
+        n, top = self.n, float(self.fe.omega[-1])
+        return n, n if top >= target else int(np.ceil(n * target / top))
+
+    def mode_summary(self):
+        """What `run --json` lists under modes.BODY."""
+        body = self.fe.body
+        kind = "quads (Q2)" if type(body.mesh).__name__ == "MeshQuad" else "triangles (P2)"
+        return [{"family": self.fe.attachment, "count": self.n, "source": "fe",
+                 "theory": "plane-stress",
+                 "description": f"plane stress, {body.mesh.t.shape[1]} {kind}, thickness "
+                                f"{body.thickness:.4g} m, {body.basis.N} DOFs"}]
+
+    def midline_shapes(self, x):
+        """(2, len(x), n): S at the mid-line points (x, 0), interpolated in the elements."""
+        x = np.atleast_1d(np.asarray(x, float))
+        probe = self.fe.body.basis.probes(np.vstack([x, np.zeros_like(x)]))
+        return (probe @ self.fe.phi).reshape(2, len(x), self.n)
+
     def location(self, x, y):
         from fem_impact.modal.plane_stress import nearest_location
         return nearest_location(self.fe.body, (x, y), boundary=True)

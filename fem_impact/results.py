@@ -131,7 +131,8 @@ def _reference_normal_velocity(system, k, q_impact, q, qd):
     v = []
     for side in (contact.a, contact.b):
         v.append(np.zeros(2) if side.body is None else
-                 reference_point_velocity(system, side.body, q, qd, side.material or 0.0))
+                 reference_point_velocity(system, side.body, q, qd, side.material or 0.0,
+                                          side.material_y))
     return float(contact.normal(q_impact) @ (v[1] - v[0]))
 
 
@@ -167,9 +168,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
-    modes = {m.name: [{"family": ms.family, "count": ms.count, "source": ms.source,
-                       "description": ms.description} for ms in m.modes]
-             for m in system.models if isinstance(m, FlexibleModel)}
+    modes = {m.name: m.mode_summary() for m in system.models if isinstance(m, FlexibleModel)}
     scene = system.scene
     energy_error = float(np.max(np.abs(energies - energies[0])) / scale)
     return SimulationResult(

@@ -157,10 +157,10 @@ def frame_drift_row(system, i):
     return rigid_content(model, system.held(i), system.theta0[i])[1][-1]
 
 
-def reference_point_velocity(system, i, q, qd, material):
-    """Velocity of a material point moving rigidly with body i's frame (Ṙ + θ̇ J A x̄)."""
+def reference_point_velocity(system, i, q, qd, material, material_y=0.0):
+    """Velocity of material point (x, y) moving rigidly with body i's frame (Ṙ + θ̇ J A x̄)."""
     model = system.models[i]
     qs, qds = system.block(i, q), system.block(i, qd)
     if not isinstance(model, FlexibleModel):
         return qds[:2].copy()
-    return qds[:2] + qds[2] * (J @ rotation(qs[2]) @ np.array([material, 0.0]))
+    return qds[:2] + qds[2] * (J @ rotation(qs[2]) @ np.array([material, material_y]))

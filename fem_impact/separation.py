@@ -19,13 +19,13 @@ from fem_impact.rigid_equivalent import rigid_content, vibration_energy
 MARGIN = 1.2
 
 
-def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float) -> np.ndarray:
-    """(2, n) local deviation of material point x from the rigid projection, per mode."""
+def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float, y: float = 0.0) -> np.ndarray:
+    """(2, n) local deviation of material point (x, y) from the rigid projection, per mode."""
     fields, coeff = rigid_content(model, held, theta0)
     if not fields:
-        return model.shape_matrix(x)
-    at_x = [field if kind == "t" else np.array([0.0, x]) for kind, field in fields]
-    return model.shape_matrix(x) - np.array(at_x).T @ coeff
+        return model.shape_matrix(x, y)
+    at_x = [field if kind == "t" else np.array([-y, x]) for kind, field in fields]
+    return model.shape_matrix(x, y) - np.array(at_x).T @ coeff
 
 
 class SeparationCheck:
@@ -40,7 +40,7 @@ class SeparationCheck:
                 model = None if side.body is None else system.models[side.body]
                 if isinstance(model, FlexibleModel):
                     dev = deviation_shapes(model, system.held(side.body), side.material,
-                                           system.theta0[side.body])
+                                           system.theta0[side.body], side.material_y)
                     sides.append((side.body, dev, 1.0 / model.k_diag))
             self.sides.append(sides)
         self.threshold = [0.0] * len(system.contacts)   # last gap needed, per contact

@@ -9,6 +9,7 @@ import numpy as np
 from fem_impact.bodies import FlexibleModel, J, rotation
 from fem_impact.contact import hertz_force
 from fem_impact.rigid_equivalent import energy_balance, rigid_equivalent_velocity
+from fem_impact.plane_stress import PlaneStressModel
 
 
 @dataclass(frozen=True)
@@ -136,6 +137,10 @@ def body_field(result, name, y, x):
     du = np.zeros((2, len(x)))
     strain = np.zeros(len(x))
     curvature = np.zeros(len(x))
+    if isinstance(model, PlaneStressModel):     # its mid-line; no 1D strain or curvature
+        shapes = model.midline_shapes(x)
+        u, du = shapes @ qs[3:], shapes @ qds[3:]
+        strain[:], curvature[:] = np.nan, np.nan
     start = 0
     for modes, kind in zip(model.modes, model.kinds):
         sl = slice(start + 3, start + 3 + modes.count)

@@ -24,6 +24,7 @@ import numpy as np
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.diagnostics import modal_rows
+from fem_impact.plane_stress import PlaneStressModel
 
 PERIODS_PER_CONTACT = 4.0
 TOP_SHARE = 0.01
@@ -66,6 +67,9 @@ def modes_needed(system, contact_time):
     out = {}
     for model in system.models:
         if not isinstance(model, FlexibleModel):
+            continue
+        if isinstance(model, PlaneStressModel):
+            out[model.name] = model.modes_for_frequency(target)
             continue
         have, need = 0, 0
         start = 0

@@ -156,3 +156,21 @@ def test_bad_plane_stress_fields(override, field, message):
     with pytest.raises(SceneError, match=message) as info:
         build_system(load_scene("axial-free", override))
     assert info.value.field == field
+
+
+def test_run_lists_the_plane_stress_modes_and_the_midline_moves():
+    from fem_impact import history, simulate
+    from fem_impact.time_history import body_field
+    result = simulate(load_scene("axial-free", PLANE))
+    (entry,) = result.to_dict()["modes"]["rod"]
+    assert entry["theory"] == "plane-stress" and entry["count"] == 12 and entry["family"] == "free-free"
+    model = result.system.models[1]
+    # mid-line shapes interpolate the nodal ones: exact at a dof location
+    loc = ps.nearest_location(model.fe.body, (0.75, 0.0))
+    assert np.allclose(model.midline_shapes([0.75])[:, 0], model.fe.shape(loc), rtol=0, atol=1e-12)
+    y = result.trajectory.states[-1]
+    pos, vel, strain, _ = body_field(result, "rod", y, np.array([0.0, 0.75, 1.5]))
+    q = result.system.full(y)[0][result.system.offsets[1]:]
+    assert np.allclose(pos[1], q[:2] + [0.75, 0.0] + model.fe.shape(loc) @ q[3:], rtol=0, atol=1e-14)
+    assert np.isnan(strain).all()
+    assert history(result).t.size > 0

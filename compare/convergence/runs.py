@@ -149,8 +149,9 @@ def run_scene(scene, overrides, cache: RunCache | None = None):
     if record is not None:
         return ModeRun(**{**record, "cached": True})
     result = simulate(resolved)
-    spec = resolved.bodies[flexible_body(resolved)].modes
-    element, elements = fe_space(spec)
+    body = resolved.bodies[flexible_body(resolved)]
+    spec = body.modes
+    element, elements = fe_space(spec) if body.theory != "plane-stress" else ("plane-stress", None)
     run = ModeRun(count=spec.count, e=float(result.e), wall_time_s=float(result.wall_time_s),
                   energy_error=float(result.energy_error), steps=int(result.solver["steps"]),
                   source=spec.source, element=element, elements=elements,

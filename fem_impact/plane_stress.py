@@ -69,6 +69,9 @@ class PlaneStressModel(FlexibleModel):
         """(x, y) of the boundary dof location a contact at `position` facing `outward`
         (unit vector in the frame) touches (`modal.plane_stress.contact_location`)."""
         from fem_impact.modal.plane_stress import contact_location
+        if self.fe.body.mirrored and abs(outward[1]) > abs(outward[0]):
+            raise SceneError(f"bodies.{self.name}.modes.symmetric", "symmetric modes take a contact "
+                             "on the mid-line along the body's axis; this one strikes a face: remove it")
         k = contact_location(self.fe.body, position, outward)
         x, y = self.fe.body.locations[:, k]
         return float(x), float(y)
@@ -76,10 +79,11 @@ class PlaneStressModel(FlexibleModel):
 
 def default_elements(body: FlexibleBody, height: float):
     """[nx, ny] of the generated rectangle when `modes.elements` is not given: two Q2
-    elements across the height, and along the length 3 per mode counted (plus 6), at
-    least L/h so that no element is longer than high."""
+    elements across the height, and along the length 2 per mode counted (plus 4), at
+    least L/h so that no element is longer than high. On the paper's rod at 320 modes this
+    mesh moves e by 7e-7 from one 1.5 times finer (docs/plane-stress.md)."""
     count = body.modes.count
-    nx = max(int(np.ceil(body.length / height)), 3 * (count + 2))
+    nx = max(int(np.ceil(body.length / height)), 2 * (count + 2))
     return nx, DEFAULT_ACROSS
 
 
@@ -94,9 +98,10 @@ def plane_stress_model(body: FlexibleBody) -> PlaneStressModel:
             mesh = ps.read_plane_mesh(spec.mesh, body.length)
         else:
             nx, ny = spec.elements if spec.elements is not None else default_elements(body, height)
-            mesh = ps.rectangle(body.length, height, nx, ny)
+            mesh = ps.rectangle(body.length, height, nx, ny // 2 if spec.symmetric else ny,
+                                half=spec.symmetric)
         fe_body = ps.assemble(mesh, body.density, body.area / height, body.youngs_modulus,
-                              body.poisson_ratio)
+                              body.poisson_ratio, mirrored=spec.symmetric)
         attachment = ps.FAMILY_ATTACHMENT[spec.family]
         modes = ps.frame_modes(fe_body, spec.count, attachment)
     except ValueError as exc:

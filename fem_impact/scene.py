@@ -24,6 +24,7 @@ class ModeSpec:
     elements: Optional[int] = None    # FE only: uniform mesh with this many elements ([nx, ny] in plane stress)
     mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path; 2D in plane stress)
     mass: Optional[str] = None        # FE only: "consistent" (default) | "blended"
+    symmetric: bool = False           # plane stress: only the modes symmetric about the mid-line
 
 
 @dataclass(frozen=True)

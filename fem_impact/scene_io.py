@@ -29,7 +29,7 @@ _RIGID_KEYS = _COMMON
 _FLEX_KEYS = _COMMON | {"length", "area", "density", "second_moment_of_area", "modes",
                         "axial_modes", "theory", "height"}
 THEORIES = ("bar", "euler-bernoulli", "timoshenko", "plane-stress")
-_PLANE_MODE_KEYS = {"family", "count", "source", "damping_ratio", "elements", "mesh"}
+_PLANE_MODE_KEYS = {"family", "count", "source", "damping_ratio", "elements", "mesh", "symmetric"}
 _CONTACT_KEYS = {"bodies", "normal", "stiffness", "radius", "position", "surface",
                  "ground_point", "ground_youngs_modulus", "ground_poisson_ratio",
                  "description"} | LAW_KEYS
@@ -210,6 +210,19 @@ def _theory(t, path):
     return theory
 
 
+def _symmetric(mt, mpath):
+    """`modes.symmetric` of a plane-stress body: a bool, on a generated rectangle."""
+    value = mt.get("symmetric", False)
+    if not isinstance(value, bool):
+        raise SceneError(f"{mpath}.symmetric", f"must be true or false, got {f.shown(value)}")
+    if value and "mesh" in mt:
+        raise SceneError(f"{mpath}.symmetric", "applies to the generated rectangle (elements), not a mesh file")
+    if value and "elements" in mt and isinstance(mt["elements"], list) and len(mt["elements"]) == 2 \
+            and isinstance(mt["elements"][1], int) and mt["elements"][1] % 2:
+        raise SceneError(f"{mpath}.elements", "symmetric modes mesh half the height: give an even ny")
+    return value
+
+
 def _plane_stress(name, t, path, motion, youngs, length, area, density):
     """A plane-stress body (docs/plane-stress.md): modes from a 2D mesh, thickness area/height."""
     for key in ("axial_modes", "moment_of_inertia"):
@@ -230,7 +243,8 @@ def _plane_stress(name, t, path, motion, youngs, length, area, density):
         count=f.mode_count(mt["count"], f"{mpath}.count"), source="fe",
         damping_ratio=f.damping_ratio(mt.get("damping_ratio", 0.0), f"{mpath}.damping_ratio"),
         elements=None if "elements" not in mt else f.element_grid(mt["elements"], f"{mpath}.elements"),
-        mesh=None if "mesh" not in mt else f.string(mt["mesh"], f"{mpath}.mesh"))
+        mesh=None if "mesh" not in mt else f.string(mt["mesh"], f"{mpath}.mesh"),
+        symmetric=_symmetric(mt, mpath))
     second = t.get("second_moment_of_area")
     if "height" in t:
         height = f.length(t["height"], f"{path}.height")

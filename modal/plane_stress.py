@@ -26,6 +26,12 @@ Attachments (the frame conventions of the 1D families):
     "pinned-free"  the mid-line point (0, 0) held in x and y; the rotation about it removed
     "cantilever"   the whole end face x = 0 held (a clamp; holding one point of a 2D
                    continuum leaves the rotation about it free)
+
+Symmetric modes only (`assemble(..., mirrored=True)` on the half mesh y ≥ 0): the modes
+symmetric about the mid-line, u_x(x, −y) = u_x(x, y), u_y(x, −y) = −u_y(x, y), are those of
+the half body with u_y = 0 on y = 0 and twice its thickness. A load on the mid-line along x
+(the axial impact) moves no other mode, so they are the whole response at a fraction of
+the cost. On the full body their y-odd invariants vanish: c₀_y = S̄_y = m_θf = G = 0.
 """
 
 from __future__ import annotations
@@ -51,15 +57,15 @@ FAMILY_ATTACHMENT = {"bar-free-free": "free-free", "beam-free-free": "free-free"
 _TOL = 1e-9   # relative to the body's length: coordinates that coincide
 
 
-def rectangle(length: float, height: float, nx: int, ny: int) -> MeshQuad:
-    """nx × ny equal quads on [0, L] × [−h/2, h/2] (m)."""
+def rectangle(length: float, height: float, nx: int, ny: int, half: bool = False) -> MeshQuad:
+    """nx × ny equal quads on [0, L] × [−h/2, h/2] (m), or on the half [0, L] × [0, h/2]."""
     if not (length > 0 and height > 0):
         raise ValueError(f"length and height must be positive (m), got {length!r}, {height!r}")
     for name, n in (("nx", nx), ("ny", ny)):
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"{name} must be a positive whole number of elements, got {n!r}")
     return MeshQuad.init_tensor(np.linspace(0.0, length, nx + 1),
-                                np.linspace(-0.5 * height, 0.5 * height, ny + 1))
+                                np.linspace(0.0 if half else -0.5 * height, 0.5 * height, ny + 1))
 
 
 def read_plane_mesh(mesh, length: float | None = None):
@@ -119,6 +125,7 @@ class PlaneStressBody:
     poisson_ratio: float
     ix: np.ndarray                  # x-component dof of each dof location
     iy: np.ndarray                  # y-component dof of the same location
+    mirrored: bool = False          # the half y ≥ 0 standing for the whole (symmetric modes)
 
     @property
     def locations(self) -> np.ndarray:
@@ -153,8 +160,12 @@ class PlaneStressBody:
 
 
 def assemble(mesh, density: float, thickness: float, youngs_modulus: float,
-             poisson_ratio: float) -> PlaneStressBody:
-    """Mass and stiffness of the body on `mesh` (SI units)."""
+             poisson_ratio: float, mirrored: bool = False) -> PlaneStressBody:
+    """Mass and stiffness of the body on `mesh` (SI units); `mirrored`: `mesh` is the half
+    y ≥ 0 of the body and M, K those of the whole body on symmetric fields (2t)."""
+    if mirrored and mesh.p[1].min() < -_TOL * np.ptp(mesh.p[0]):
+        raise ValueError("a mirrored body is meshed on its half y >= 0")
+    thickness = 2.0 * thickness if mirrored else thickness
     quad = isinstance(mesh, MeshQuad)
     basis = Basis(mesh, ElementVector(ElementQuad2() if quad else ElementTriP2()))
     mu = youngs_modulus / (2.0 * (1.0 + poisson_ratio))
@@ -165,7 +176,7 @@ def assemble(mesh, density: float, thickness: float, youngs_modulus: float,
     if not np.allclose(basis.doflocs[:, ix], basis.doflocs[:, iy]):
         raise RuntimeError("vector element's x and y dofs are not at the same locations")
     return PlaneStressBody(mesh, basis, M.tocsr(), K.tocsr(), float(thickness), float(density),
-                           float(youngs_modulus), float(poisson_ratio), ix, iy)
+                           float(youngs_modulus), float(poisson_ratio), ix, iy, bool(mirrored))
 
 
 @dataclass(frozen=True)
@@ -196,16 +207,20 @@ def held_dofs(body: PlaneStressBody, attachment: str) -> np.ndarray:
     if attachment not in ATTACHMENTS:
         raise ValueError(f"attachment must be one of {', '.join(ATTACHMENTS)}, got {attachment!r}")
     x, y = body.locations
+    plane = body.iy[np.abs(y) <= _TOL * body.length] if body.mirrored else np.zeros(0, np.int64)
     if attachment == "free-free":
-        return np.zeros(0, dtype=np.int64)
+        return plane                       # a mirrored body: u_y = 0 on the symmetry plane
     if attachment == "pinned-free":
+        if body.mirrored:
+            raise ValueError("a pinned body turns: its modes are not all symmetric; "
+                             "give the whole body (no symmetric modes)")
         k = nearest_location(body, (0.0, 0.0))
         if np.hypot(x[k], y[k]) > _TOL * body.length:
             raise ValueError("the pinned frame needs a node at the mid-line point (0, 0): "
                              "use an even number of elements across the height or a mesh with that node")
         return np.array([body.ix[k], body.iy[k]])
     face = np.nonzero(np.abs(x) <= _TOL * body.length)[0]
-    return np.sort(np.concatenate([body.ix[face], body.iy[face]]))
+    return np.unique(np.concatenate([body.ix[face], body.iy[face], plane]))
 
 
 def nearest_location(body: PlaneStressBody, point, boundary: bool = False) -> int:
@@ -236,6 +251,8 @@ def rigid_fields(body: PlaneStressBody, attachment: str) -> np.ndarray:
         return np.zeros((M.shape[0], 0))
     if attachment == "pinned-free":
         R = jpos[:, None]                    # rotation about the pin (0, 0)
+    elif body.mirrored:
+        R = ex[:, None]                      # the y translation and the rotation are odd
     else:
         R = np.column_stack([ex, ey, jpos])
     # Gram–Schmidt in the M inner product (the rotation loses its translation part)
@@ -254,7 +271,7 @@ def frame_modes(body: PlaneStressBody, count: int, attachment: str) -> PlaneStre
         raise ValueError(f"count must be a positive whole number, got {count!r}")
     held = held_dofs(body, attachment)
     free = np.setdiff1d(np.arange(body.basis.N), held)
-    nr = RIGID_LEFT[attachment]
+    nr = 1 if body.mirrored and attachment == "free-free" else RIGID_LEFT[attachment]
     if count + nr > free.shape[0] - 1:
         raise ValueError(f"{count} modes need a finer mesh: it has {free.shape[0]} free DOFs")
     M, K = body.mass_matrix, body.stiffness_matrix
@@ -313,17 +330,26 @@ def frame_invariants(modes: PlaneStressModes, gyroscopic: bool) -> FrameInvarian
     ex, ey, pos, jpos = body.fields
     Mphi = M @ phi
     mass = float(ex @ M @ ex)
-    gyro = phi.T @ (M @ body.turn(phi)) if gyroscopic else np.zeros((0, 0))
+    odd = 0.0 if body.mirrored else 1.0      # y-odd integrals of a mirrored body vanish
+    gyro = odd * (phi.T @ (M @ body.turn(phi))) if gyroscopic else np.zeros((0, 0))
     return FrameInvariants(
-        mass, np.array([ex @ M @ pos, ey @ M @ pos]), float(pos @ M @ pos),
-        np.vstack([ex @ Mphi, ey @ Mphi]), pos @ Mphi, jpos @ Mphi,
+        mass, np.array([ex @ M @ pos, odd * (ey @ M @ pos)]), float(pos @ M @ pos),
+        np.vstack([ex @ Mphi, odd * (ey @ Mphi)]), pos @ Mphi, odd * (jpos @ Mphi),
         np.einsum("ij,ij->j", phi, Mphi), np.einsum("ij,ij->j", phi, body.stiffness_matrix @ phi),
         0.5 * (gyro - gyro.T) if gyroscopic else gyro)
 
 
 def vertex_cells(body: PlaneStressBody):
-    """(vertices (2, nv) m, meshio cell type, cells (ncell, 3|4), x dofs, y dofs at the
-    vertices): the mesh's corner nodes as linear cells, for VTK output."""
+    """(vertices (2, nv) m, meshio cell type, cells (ncell, 3|4), x dofs, y dofs and the
+    sign of u_y at the vertices): the mesh's corner nodes as linear cells, for VTK output.
+    A mirrored body is shown whole: its half and the mirror image (y → −y, u_y → −u_y)."""
     kind = "quad" if isinstance(body.mesh, MeshQuad) else "triangle"
-    dofs = body.basis.nodal_dofs
-    return body.mesh.p, kind, body.mesh.t.T.astype(np.int64), dofs[0], dofs[1]
+    p, cells = body.mesh.p, body.mesh.t.T.astype(np.int64)
+    ix, iy = body.basis.nodal_dofs
+    sign = np.ones(p.shape[1])
+    if body.mirrored:
+        nv = p.shape[1]
+        p = np.hstack([p, p * np.array([[1.0], [-1.0]])])
+        cells = np.vstack([cells, cells[:, ::-1] + nv])      # mirrored cells keep their turn
+        ix, iy, sign = np.concatenate([ix, ix]), np.concatenate([iy, iy]), np.concatenate([sign, -sign])
+    return p, kind, cells, ix, iy, sign

@@ -172,8 +172,8 @@ def write_plane_modes_vtu(modes, path, scale=None) -> Path:
     if path.is_dir() or not path.parent.is_dir():
         raise ValueError(f"path: {str(path)!r} is a directory or its directory does not exist; "
                          "give a .vtu file name in an existing directory")
-    p, kind, cells, ix, iy = vertex_cells(body)
-    data = {f"displacement_mode_{i + 1}": _vec3(scale * np.column_stack([modes.phi[ix, i], modes.phi[iy, i]]))
+    p, kind, cells, ix, iy, sign = vertex_cells(body)
+    data = {f"displacement_mode_{i + 1}": _vec3(scale * np.column_stack([modes.phi[ix, i], sign * modes.phi[iy, i]]))
             for i in range(modes.count)}
     mesh = meshio.Mesh(_vec3(p.T), [(kind, cells)], point_data=data)
     with atomic_path(path) as tmp:
@@ -189,14 +189,14 @@ def _plane_points(result, i, y, y0):
     from fem_impact.modal.plane_stress import vertex_cells
     system = result.system
     model = system.models[i]
-    p, kind, cells, ix, iy = vertex_cells(model.fe.body)
+    p, kind, cells, ix, iy, sign = vertex_cells(model.fe.body)
 
     def state(y):
         q, qd = system.full(y)
         qs, qds = system.block(i, q), system.block(i, qd)
         phi = model.fe.phi
-        u = np.vstack([phi[ix] @ qs[3:], phi[iy] @ qs[3:]])
-        du = np.vstack([phi[ix] @ qds[3:], phi[iy] @ qds[3:]])
+        u = np.vstack([phi[ix] @ qs[3:], sign * (phi[iy] @ qs[3:])])
+        du = np.vstack([phi[ix] @ qds[3:], sign * (phi[iy] @ qds[3:])])
         A = rotation(qs[2])
         local = p + u
         turn = np.array([[0.0, -1.0], [1.0, 0.0]])

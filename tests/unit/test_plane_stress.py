@@ -174,3 +174,31 @@ def test_run_lists_the_plane_stress_modes_and_the_midline_moves():
     assert np.allclose(pos[1], q[:2] + [0.75, 0.0] + model.fe.shape(loc) @ q[3:], rtol=0, atol=1e-14)
     assert np.isnan(strain).all()
     assert history(result).t.size > 0
+
+
+def test_symmetric_half_gives_the_symmetric_modes_of_the_whole():
+    whole = ps.assemble(ps.rectangle(L, H, 24, 2), RHO, T, E, NU)
+    half = ps.assemble(ps.rectangle(L, H, 24, 1, half=True), RHO, T, E, NU, mirrored=True)
+    w_half = ps.frame_modes(half, 3, "free-free").omega
+    full = ps.frame_modes(whole, 16, "free-free")
+    end = ps.nearest_location(whole, (0.0, 0.0))
+    symmetric = full.omega[np.abs(full.shape(end)[0]) > 1e-6 * np.abs(full.shape(end)[0]).max()]
+    assert np.allclose(w_half, symmetric[:3], rtol=1e-10)         # the same subspace, the same mesh
+    inv = ps.frame_invariants(ps.frame_modes(half, 3, "free-free"), gyroscopic=True)
+    m, c0, inertia = rigid_closed_form(L, H)
+    assert inv.mass == pytest.approx(m, rel=1e-12) and inv.inertia_origin == pytest.approx(inertia, rel=1e-12)
+    assert inv.first_moment[1] == 0.0 and not inv.sbar[1].any() and not inv.m_theta_f.any() and not inv.gyro.any()
+    assert np.abs(inv.sbar[0]).max() <= 1e-10 * m                 # free–free: no translation left
+    with pytest.raises(ValueError, match="pinned body turns"):
+        ps.frame_modes(half, 3, "pinned-free")
+
+
+def test_symmetric_scene_and_its_checks():
+    system = build_system(load_scene("axial-free", PLANE + ["bodies.rod.modes.symmetric=true"]))
+    assert system.models[1].fe.body.mirrored and system.models[1].fe.omega[0] == pytest.approx(
+        np.pi / 1.5 * np.sqrt(98e9 / (4.0 / (np.pi * 1e-4 * 1.5))), rel=1e-3)   # axial mode 1 first
+    with pytest.raises(SceneError, match="strikes a face"):
+        build_system(load_scene("free-beam", ['bodies.beam.theory="plane-stress"', "bodies.beam.modes.count=4",
+                                                    "bodies.beam.modes.symmetric=true"]))
+    with pytest.raises(SceneError, match="even ny"):
+        load_scene("axial-free", PLANE[:3] + ["bodies.rod.modes.elements=[40, 3]", "bodies.rod.modes.symmetric=true"])

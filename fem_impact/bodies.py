@@ -160,9 +160,9 @@ class FlexibleModel:
         return [{"family": ms.family, "count": ms.count, "source": ms.source,
                  "description": ms.description} for ms in self.modes]
 
-    def material_point(self, position, outward):
-        """(x, y) of the contact point at material coordinate `position`: the mid-line."""
-        return float(position), 0.0
+    def contact_point(self, position, outward):
+        """(x, y, S) of the contact point at material coordinate `position`: the mid-line."""
+        return float(position), 0.0, self.shape_matrix(position)
 
     def strain_energy(self, q):
         return 0.5 * (self.k_diag * q[3:]) @ q[3:]

@@ -25,6 +25,7 @@ DEFAULT_ACROSS = 2            # elements across the height of a generated rectan
 class PlaneStressModel(FlexibleModel):
     """FlexibleModel of a plane-stress body; `fe` holds its `PlaneStressModes`."""
     fe: object = None
+    contact_width: float = 0.0      # m: face patch a contact's force spreads over (0: a node)
 
     @property
     def coupled(self):
@@ -65,16 +66,20 @@ class PlaneStressModel(FlexibleModel):
         """S at the boundary dof location nearest (x, y) (m): (2, n)."""
         return self.fe.shape(self.location(x, y))
 
-    def material_point(self, position, outward):
-        """(x, y) of the boundary dof location a contact at `position` facing `outward`
-        (unit vector in the frame) touches (`modal.plane_stress.contact_location`)."""
-        from fem_impact.modal.plane_stress import contact_location
+    def contact_point(self, position, outward):
+        """(x, y, S) of a contact at `position` facing `outward` (unit vector in the frame):
+        the boundary dof location it touches (`modal.plane_stress.contact_location`) and S,
+        the mean of the modes over the face patch of width `contact_width` around it (the
+        node's S for width 0 or a patch narrower than the facets; `modal.plane_stress.face_mean`)."""
+        from fem_impact.modal.plane_stress import contact_location, face_mean
         if self.fe.body.mirrored and abs(outward[1]) > abs(outward[0]):
             raise SceneError(f"bodies.{self.name}.modes.symmetric", "symmetric modes take a contact "
                              "on the mid-line along the body's axis; this one strikes a face: remove it")
-        k = contact_location(self.fe.body, position, outward)
-        x, y = self.fe.body.locations[:, k]
-        return float(x), float(y)
+        body = self.fe.body
+        k = contact_location(body, position, outward)
+        x, y = body.locations[:, k]
+        mean = face_mean(body, k, outward, self.contact_width) if self.contact_width > 0 else None
+        return float(x), float(y), (self.fe.shape(k) if mean is None else mean @ self.fe.phi)
 
 
 def default_elements(body: FlexibleBody, height: float):
@@ -110,4 +115,5 @@ def plane_stress_model(body: FlexibleBody) -> PlaneStressModel:
     c_diag = 2.0 * spec.damping_ratio * modes.omega * inv.m_diag
     return PlaneStressModel(body.name, inv.mass, body.length, float(inv.first_moment[0]),
                             inv.inertia_origin, (), (), inv.sbar, inv.s_x, inv.m_theta_f,
-                            inv.m_diag, inv.k_diag, c_diag, inv.gyro, fe=modes)
+                            inv.m_diag, inv.k_diag, c_diag, inv.gyro, fe=modes,
+                            contact_width=height if body.contact_width is None else body.contact_width)

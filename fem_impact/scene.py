@@ -66,6 +66,7 @@ class FlexibleBody:
     poisson_ratio: float = 0.3
     theory: Optional[str] = None      # None: the family's 1D theory; "plane-stress" (docs/plane-stress.md)
     height: Optional[float] = None    # plane stress: in-plane depth h (m); thickness = area / h
+    contact_width: Optional[float] = None   # plane stress: face patch a contact spreads over (m); None: h
 
     @property
     def mass_per_length(self) -> float:

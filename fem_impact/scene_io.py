@@ -27,7 +27,7 @@ _COMMON = {"kind", "position", "angle", "velocity", "angular_velocity", "held",
            "youngs_modulus", "poisson_ratio", "mass", "moment_of_inertia", "description"}
 _RIGID_KEYS = _COMMON
 _FLEX_KEYS = _COMMON | {"length", "area", "density", "second_moment_of_area", "modes",
-                        "axial_modes", "theory", "height"}
+                        "axial_modes", "theory", "height", "contact_width"}
 THEORIES = ("bar", "euler-bernoulli", "timoshenko", "plane-stress")
 _PLANE_MODE_KEYS = {"family", "count", "source", "damping_ratio", "elements", "mesh", "symmetric"}
 _CONTACT_KEYS = {"bodies", "normal", "stiffness", "radius", "position", "surface",
@@ -186,8 +186,9 @@ def _flexible(name, t, path, motion, youngs):
         raise SceneError(f"{path}.second_moment_of_area", "beam modes need EI: give the second moment of area (m⁴)")
     inertia = t.get("moment_of_inertia")
     _check_held_motion(motion, path)
-    if "height" in t:
-        raise SceneError(f"{path}.height", 'applies to theory = "plane-stress" only')
+    for key in ("height", "contact_width"):
+        if key in t:
+            raise SceneError(f"{path}.{key}", 'applies to theory = "plane-stress" only')
     if theory is not None and theory != ("euler-bernoulli" if bending else "bar"):
         raise SceneError(f"{path}.theory", f"{theory!r} does not describe {modes.family!r} modes: give "
                          f"{'euler-bernoulli' if bending else 'bar'!r} or \"plane-stress\"")
@@ -256,11 +257,17 @@ def _plane_stress(name, t, path, motion, youngs, length, area, density):
     if height > length:
         raise SceneError(f"{path}.height", f"{height:g} m is above the length {length:g} m: the body's "
                          "x axis is its long side")
+    width = None
+    if "contact_width" in t:
+        width = f.number(t["contact_width"], f"{path}.contact_width", nonnegative=True)
+        if width > length:
+            raise SceneError(f"{path}.contact_width", f"{width:g} m is above the length {length:g} m")
     _check_held_motion(motion, path)
     return FlexibleBody(
         name=name, length=length, area=area, density=density, youngs_modulus=youngs,
         second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
-        modes=spec, axial_modes=None, theory="plane-stress", height=height, **motion)
+        modes=spec, axial_modes=None, theory="plane-stress", height=height, contact_width=width,
+        **motion)
 
 
 def _check_speeds(bodies: dict):

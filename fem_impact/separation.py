@@ -19,13 +19,16 @@ from fem_impact.rigid_equivalent import rigid_content, vibration_energy
 MARGIN = 1.2
 
 
-def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float, y: float = 0.0) -> np.ndarray:
-    """(2, n) local deviation of material point (x, y) from the rigid projection, per mode."""
+def deviation_shapes(model: FlexibleModel, held, x: float, theta0: float, y: float = 0.0,
+                     shape=None) -> np.ndarray:
+    """(2, n) local deviation of material point (x, y) from the rigid projection, per mode;
+    `shape`: the contact's S there, if known (a plane-stress contact's is a face mean)."""
+    shape = model.shape_matrix(x, y) if shape is None else shape
     fields, coeff = rigid_content(model, held, theta0)
     if not fields:
-        return model.shape_matrix(x, y)
+        return shape
     at_x = [field if kind == "t" else np.array([-y, x]) for kind, field in fields]
-    return model.shape_matrix(x, y) - np.array(at_x).T @ coeff
+    return shape - np.array(at_x).T @ coeff
 
 
 class SeparationCheck:
@@ -40,7 +43,7 @@ class SeparationCheck:
                 model = None if side.body is None else system.models[side.body]
                 if isinstance(model, FlexibleModel):
                     dev = deviation_shapes(model, system.held(side.body), side.material,
-                                           system.theta0[side.body], side.material_y)
+                                           system.theta0[side.body], side.material_y, side.shape)
                     sides.append((side.body, dev, 1.0 / model.k_diag))
             self.sides.append(sides)
         self.threshold = [0.0] * len(system.contacts)   # last gap needed, per contact

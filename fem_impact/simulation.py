@@ -67,7 +67,14 @@ def simulate(scene) -> SimulationResult:
         raise SceneError("scene", f"expected a Scene (from fem_impact.load_scene), a built-in scene "
                          f"name or a .toml path, got {type(scene).__name__}")
     wall = time.perf_counter()
-    system = build_system(scene)
+    return simulate_system(build_system(scene), wall)
+
+
+def simulate_system(system, wall=None) -> SimulationResult:
+    """`simulate` of a built `System` (references that alter a body's model use it);
+    `wall`: the perf_counter the wall time counts from (default: now)."""
+    wall = time.perf_counter() if wall is None else wall
+    scene = system.scene
     speed, duration = time_scales(system)
     form = build_form(system, speed, duration)
     initially, closing = initial_contacts(system)

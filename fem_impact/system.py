@@ -222,10 +222,9 @@ def _contact_model(contact, names, models, offsets, q0) -> ContactModel:
             continue
         # the point faces the other body: outward along n on A, against it on B (frame axes)
         outward = rotation(q0[offsets[i] + 2]).T @ np.array(contact.normal)
-        x, y = models[i].material_point(contact.position, outward if not sides else -outward)
+        x, y, shape = models[i].contact_point(contact.position, outward if not sides else -outward)
         label = f"{name}'s point at x = {x:g} m" + (f", y = {y:g} m" if y else "")
-        sides.append(Side(i, offsets[i], models[i].ndof, x, shape=models[i].shape_matrix(x, y),
-                          label=label, material_y=y))
+        sides.append(Side(i, offsets[i], models[i].ndof, x, shape=shape, label=label, material_y=y))
     if None in sides:
         other = sides[1 - sides.index(None)]
         point = (np.array(contact.ground_point) if contact.ground_point is not None else

@@ -243,6 +243,37 @@ def contact_location(body: PlaneStressBody, x: float, outward) -> int:
     return nearest_location(body, (x, side), boundary=True)
 
 
+def face_mean(body: PlaneStressBody, location: int, outward, width: float):
+    """(2, ndof) rows b with b·u = the mean of u over the boundary around dof location
+    `location`: the facets facing `outward` (unit vector) whose midpoints lie within
+    width/2 of it (m). A contact force spread evenly over that patch does its work through
+    this mean, so it is the contact's S = bΦ. None when no facet qualifies (width below
+    the facets: the force acts at the node).
+
+    Why: a point force on a 2D continuum has a logarithmically infinite compliance, so a
+    modal point contact never converges in the mode count; the 1D theories spread it over
+    the section (plane sections), which the end face's mean reproduces."""
+    from skfem import FacetBasis, LinearForm
+    facets = body.mesh.boundary_facets()
+    ends = body.mesh.p[:, body.mesh.facets[:, facets]]           # (2, 2, nf)
+    mid = ends.mean(axis=1)
+    tangent = ends[:, 1] - ends[:, 0]
+    normal = np.vstack([tangent[1], -tangent[0]]) / np.hypot(*tangent)
+    centroid = body.mesh.p[:, body.mesh.t].mean(axis=1)          # (2, ncell)
+    inward = centroid[:, body.mesh.f2t[0, facets]] - mid
+    normal *= -np.sign(np.einsum("ij,ij->j", normal, inward))    # outward
+    point = body.locations[:, location]
+    near = np.hypot(*(mid - point[:, None])) <= 0.5 * width * (1 + 1e-9)
+    chosen = facets[near & (np.asarray(outward, float) @ normal > 0.5)]
+    if chosen.size == 0:
+        return None
+    fb = FacetBasis(body.mesh, body.basis.elem, facets=chosen)
+    bx = asm(LinearForm(lambda v, w: v[0]), fb)
+    by = asm(LinearForm(lambda v, w: v[1]), fb)
+    length = float(np.hypot(*tangent[:, near & (np.asarray(outward, float) @ normal > 0.5)]).sum())
+    return np.vstack([bx, by]) / length
+
+
 def rigid_fields(body: PlaneStressBody, attachment: str) -> np.ndarray:
     """M-orthonormal ((1/m) RᵀMR = I) rigid fields the attachment leaves free (ndof, r)."""
     ex, ey, pos, jpos = body.fields

@@ -202,3 +202,26 @@ def test_symmetric_scene_and_its_checks():
                                                     "bodies.beam.modes.symmetric=true"]))
     with pytest.raises(SceneError, match="even ny"):
         load_scene("axial-free", PLANE[:3] + ["bodies.rod.modes.elements=[40, 3]", "bodies.rod.modes.symmetric=true"])
+
+
+def test_face_mean_is_the_mean_over_the_patch(body):
+    ex, ey, pos, _ = body.fields
+    end = ps.contact_location(body, 0.0, (-1.0, 0.0))
+    b = ps.face_mean(body, end, (-1.0, 0.0), H)               # the whole end face
+    assert np.allclose(b @ np.column_stack([ex, ey, pos]), [[1, 0, 0], [0, 1, 0]], rtol=0, atol=1e-14)
+    y2 = np.zeros_like(pos)
+    y2[body.ix] = body.locations[1] ** 2                        # mean of y² over the face: h²/12
+    assert (b @ y2)[0] == pytest.approx(H**2 / 12, rel=1e-12)
+    top = ps.contact_location(body, 0.375, (0.0, 1.0))
+    patch = ps.face_mean(body, top, (0.0, 1.0), 4 * L / 24)     # 4 facets of the top face
+    assert np.allclose(patch @ pos, [0.375, H / 2], rtol=0, atol=1e-14)
+    assert ps.face_mean(body, top, (0.0, 1.0), 0.1 * L / 24) is None     # narrower than a facet
+
+
+def test_contact_width_is_a_plane_stress_field():
+    with pytest.raises(SceneError, match="plane-stress") as info:
+        load_scene("axial-free", ["bodies.rod.contact_width=0.01"])
+    assert info.value.field == "bodies.rod.contact_width"
+    system = build_system(load_scene("axial-free", PLANE + ["bodies.rod.contact_width=0"]))
+    end = ps.nearest_location(system.models[1].fe.body, (0.0, 0.0))
+    assert np.array_equal(system.contacts[0].b.shape, system.models[1].fe.shape(end))

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import fem_impact
+from fem_impact.compare.references.love_rod import love_rod_e
 from fem_impact.compare.references.wave import wave_solution
 from fem_impact.modal import plane_stress as ps
 
@@ -59,27 +60,33 @@ def test_first_bending_frequency_parts_from_euler_bernoulli_like_h_over_l_square
     assert deficits[1] / deficits[0] == pytest.approx(1.0, abs=0.02)     # (h/L)² law
 
 
-PLANE = ['bodies.rod.theory="plane-stress"', "bodies.rod.height=0.02", "solver.rtol=1e-8"]
+PLANE = ['bodies.rod.theory="plane-stress"', "bodies.rod.height=0.02", "bodies.rod.modes.symmetric=true"]
+PAPER = ["bodies.rod.modes.count=30", "solver.rtol=1e-8"]         # the paper's 30 axial modes
 
 
-def axial_count(result):
-    """Axial (symmetric) modes of the rod: those that move the struck end's mid-point."""
-    rod = result.system.models[1]
-    return int(np.sum(np.abs(rod.shape_matrix(0.0, 0.0)[0]) > 1e-6))
+@pytest.mark.timeout(60)
+def test_axial_impact_under_plane_stress_is_the_bar_plus_loves_lateral_inertia():
+    """The paper's rod (L/h = 75, h = 2 cm, contact spread over the end face) at its 30
+    axial modes: e within 1e-2 of the bar's (measured −1.9e-5) and the difference is the
+    Rayleigh–Love rod's (measured −1.5e-5; the strip minus the Love rod is −5.1e-6, the
+    same on a 512 × 8 mesh: Love's first-order theory at k r ≤ 0.36, the 2D rest). The
+    wave solution is 5e-3 above both: the truncation at 30 modes, the bar's too."""
+    plane = fem_impact.simulate(fem_impact.load_scene(
+        "axial-free", PAPER + PLANE + ["bodies.rod.modes.elements=[256, 8]"])).e
+    bar = fem_impact.simulate(fem_impact.load_scene("axial-free", PAPER)).e
+    love = love_rod_e("axial-free", PAPER, 0.02**2 / 12, 0.3)
+    assert abs(plane - bar) < 1e-2
+    assert abs(plane - love) < 1e-5 < abs(love - bar)
+    assert abs(plane - wave_solution().e) < 1e-2
 
 
-@pytest.mark.timeout(120)
-def test_axial_impact_under_plane_stress_against_the_bar_and_the_wave_solution():
-    """The paper's rod (L/h = 75 with h = 2 cm) under plane stress: e within 1e-2 of the
-    1D bar's with the same axial modes (measured +3e-4: Love's lateral inertia lowers the
-    high modes' frequencies, measured +1.3e-3 at 122 axial modes) and of the wave solution
-    (the modal truncation at 50 axial modes, 3e-3 for the bar too)."""
-    plane = fem_impact.simulate(fem_impact.load_scene("axial-free", PLANE + ["bodies.rod.modes.count=160"]))
-    n = axial_count(plane)
-    assert 45 <= n <= 55
-    bar = fem_impact.simulate(fem_impact.load_scene("axial-free", [f"bodies.rod.modes.count={n}", "solver.rtol=1e-8"]))
-    wave = wave_solution().e
-    assert abs(plane.e - bar.e) < 1e-2
-    assert 0.0 < plane.e - bar.e < 1e-3          # the sign and size of Love's effect at n modes
-    assert abs(plane.e - wave) < 5e-3
-    assert abs(plane.e - wave) < abs(bar.e - wave)
+@pytest.mark.timeout(60)
+def test_a_point_contact_on_the_strip_does_not_converge_in_the_modes():
+    """A point force on a 2D continuum has a logarithmically infinite compliance: with the
+    force at one node (contact_width = 0) e grows with the modes away from the face-spread
+    contact's (measured 5.3e-4 at 60 modes, 1.8e-3 at 122, 4.5e-3 at 480)."""
+    def e(count, width):
+        return fem_impact.simulate(fem_impact.load_scene("axial-free", PLANE + [
+            f"bodies.rod.modes.count={count}", f"bodies.rod.contact_width={width}", "solver.rtol=1e-8"])).e
+    gaps = [e(n, 0.0) - e(n, 0.02) for n in (60, 122)]
+    assert 0.0 < gaps[0] < gaps[1] / 2

@@ -23,7 +23,9 @@ in `modal.modeset`: every mode's modal mass equals the body mass m (dimensionles
 Attachments (the frame conventions of the 1D families):
     "free-free"    no constraint; the 3 rigid fields (translations, rotation) removed, so
                    S̄ = m_θf = 0 (the free bar's convention: origin at x = 0, free–free modes)
-    "pinned-free"  the mid-line point (0, 0) held in x and y; the rotation about it removed
+    "pinned-free"  the mean displacement of the end face x = 0 held in x and y (a pin
+                   bearing: the section turns and warps freely); the rotation about the
+                   frame origin (0, 0) removed
     "cantilever"   the whole end face x = 0 held (a clamp; holding one point of a 2D
                    continuum leaves the rotation about it free)
 
@@ -202,25 +204,44 @@ class PlaneStressModes:
         return np.vstack([u[self.body.ix], u[self.body.iy]])
 
 
-def held_dofs(body: PlaneStressBody, attachment: str) -> np.ndarray:
-    """Dofs the attachment holds (see the module docstring)."""
+def constraint_basis(body: PlaneStressBody, attachment: str):
+    """Sparse T (ndof, nfree): the fields the attachment allows are u = T v (module docstring).
+
+    Held dofs are dropped. The pin holds the mean displacement of the end face x = 0 (two
+    linear constraints b·u = 0, `face_mean`), each solved for the dof of the face's
+    mid-line point: a pinned single node of a 2D continuum would have a logarithmically
+    infinite compliance, like a point force (docs/plane-stress.md)."""
+    from scipy.sparse import csc_matrix
     if attachment not in ATTACHMENTS:
         raise ValueError(f"attachment must be one of {', '.join(ATTACHMENTS)}, got {attachment!r}")
+    n = body.basis.N
     x, y = body.locations
-    plane = body.iy[np.abs(y) <= _TOL * body.length] if body.mirrored else np.zeros(0, np.int64)
-    if attachment == "free-free":
-        return plane                       # a mirrored body: u_y = 0 on the symmetry plane
-    if attachment == "pinned-free":
+    held = body.iy[np.abs(y) <= _TOL * body.length] if body.mirrored else np.zeros(0, np.int64)
+    rows = np.zeros((0, n))
+    if attachment == "cantilever":
+        face = np.nonzero(np.abs(x) <= _TOL * body.length)[0]
+        held = np.unique(np.concatenate([body.ix[face], body.iy[face], held]))
+    elif attachment == "pinned-free":
         if body.mirrored:
             raise ValueError("a pinned body turns: its modes are not all symmetric; "
                              "give the whole body (no symmetric modes)")
-        k = nearest_location(body, (0.0, 0.0))
-        if np.hypot(x[k], y[k]) > _TOL * body.length:
-            raise ValueError("the pinned frame needs a node at the mid-line point (0, 0): "
-                             "use an even number of elements across the height or a mesh with that node")
-        return np.array([body.ix[k], body.iy[k]])
-    face = np.nonzero(np.abs(x) <= _TOL * body.length)[0]
-    return np.unique(np.concatenate([body.ix[face], body.iy[face], plane]))
+        k = contact_location(body, 0.0, (-1.0, 0.0))
+        rows = face_mean(body, k, (-1.0, 0.0), 2.0 * float(np.ptp(body.mesh.p[1])))
+        held = np.array([body.ix[k], body.iy[k]])      # eliminated: solved from the means
+    keep = np.setdiff1d(np.arange(n), held)
+    i, j, v = list(keep), list(range(keep.size)), [1.0] * keep.size
+    for r, dof in zip(rows, held[:rows.shape[0]]):
+        cols = np.nonzero(r[keep])[0]
+        i += [dof] * cols.size
+        j += list(cols)
+        v += list(-r[keep][cols] / r[dof])
+    return csc_matrix((v, (i, j)), shape=(n, keep.size))
+
+
+def held_dofs(body: PlaneStressBody, attachment: str) -> np.ndarray:
+    """Dofs fixed at zero by the attachment (the clamp's face, a mirror's symmetry plane)."""
+    T = constraint_basis(body, attachment)
+    return np.nonzero(np.asarray(abs(T).sum(axis=1)).ravel() == 0)[0]
 
 
 def nearest_location(body: PlaneStressBody, point, boundary: bool = False) -> int:
@@ -300,20 +321,18 @@ def frame_modes(body: PlaneStressBody, count: int, attachment: str) -> PlaneStre
     """The `count` lowest elastic modes in the attachment's frame (module docstring)."""
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive whole number, got {count!r}")
-    held = held_dofs(body, attachment)
-    free = np.setdiff1d(np.arange(body.basis.N), held)
+    T = constraint_basis(body, attachment)
     nr = 1 if body.mirrored and attachment == "free-free" else RIGID_LEFT[attachment]
-    if count + nr > free.shape[0] - 1:
-        raise ValueError(f"{count} modes need a finer mesh: it has {free.shape[0]} free DOFs")
+    if count + nr > T.shape[1] - 1:
+        raise ValueError(f"{count} modes need a finer mesh: it has {T.shape[1]} free DOFs")
     M, K = body.mass_matrix, body.stiffness_matrix
-    Mf, Kf = M[free][:, free], K[free][:, free]
+    Mf, Kf = (T.T @ M @ T).tocsr(), (T.T @ K @ T).tocsr()
     # shift-invert point well below the first elastic eigenvalue: a tenth of the slender
     # free beam's (4.73/L)⁴ E h²/(12 ρ), h the mesh's height
     L, h = body.length, float(np.ptp(body.mesh.p[1]))
     shift = 0.1 * (4.73 / L) ** 4 * body.youngs_modulus * h * h / (12.0 * body.density)
     _, vec = lowest_eigenpairs(Kf, Mf, count + nr, shift)
-    V = np.zeros((body.basis.N, vec.shape[1]))
-    V[free] = vec
+    V = T @ vec
     R = rigid_fields(body, attachment)
     mass = float(body.fields[0] @ M @ body.fields[0])
     W = V - R @ (R.T @ (M @ V)) / mass
@@ -327,7 +346,8 @@ def frame_modes(body: PlaneStressBody, count: int, attachment: str) -> PlaneStre
     phi *= np.sqrt(mass / np.einsum("ij,ij->j", phi, M @ phi))
     big = np.argmax(np.abs(phi), axis=0)               # deterministic sign: largest entry > 0
     phi *= np.sign(phi[big, np.arange(count)])
-    return PlaneStressModes(body, attachment, phi, np.sqrt(np.clip(lam, 0.0, None)), held)
+    return PlaneStressModes(body, attachment, phi, np.sqrt(np.clip(lam, 0.0, None)),
+                            held_dofs(body, attachment))
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,8 @@ def test_modes_are_orthonormal_and_in_the_frame(body, attachment):
         assert np.abs(inv.sbar).max() <= 1e-10 * MASS and np.abs(inv.m_theta_f).max() <= 1e-10 * scale
     if attachment == "pinned-free":        # orthogonal to the rotation about the pin, pin fixed
         assert np.abs(inv.m_theta_f).max() <= 1e-10 * scale
-        assert np.abs(modes.shape(ps.nearest_location(body, (0, 0)))).max() == 0.0
+        end = ps.face_mean(body, ps.nearest_location(body, (0, 0)), (-1.0, 0.0), 2 * H)
+        assert np.abs(end @ modes.phi).max() <= 1e-12 * np.abs(modes.phi).max()   # the end face's mean
         assert np.abs(inv.sbar).max() > 0.1 * MASS
     if attachment == "cantilever":         # the whole end face held
         face = np.nonzero(body.locations[0] == 0.0)[0]

@@ -238,9 +238,8 @@ def constraint_basis(body: PlaneStressBody, attachment: str):
     return csc_matrix((v, (i, j)), shape=(n, keep.size))
 
 
-def held_dofs(body: PlaneStressBody, attachment: str) -> np.ndarray:
-    """Dofs fixed at zero by the attachment (the clamp's face, a mirror's symmetry plane)."""
-    T = constraint_basis(body, attachment)
+def held_dofs(T) -> np.ndarray:
+    """Dofs a constraint basis T fixes at zero (the clamp's face, a mirror's symmetry plane)."""
     return np.nonzero(np.asarray(abs(T).sum(axis=1)).ravel() == 0)[0]
 
 
@@ -284,15 +283,14 @@ def face_mean(body: PlaneStressBody, location: int, outward, width: float):
     inward = centroid[:, body.mesh.f2t[0, facets]] - mid
     normal *= -np.sign(np.einsum("ij,ij->j", normal, inward))    # outward
     point = body.locations[:, location]
-    near = np.hypot(*(mid - point[:, None])) <= 0.5 * width * (1 + 1e-9)
-    chosen = facets[near & (np.asarray(outward, float) @ normal > 0.5)]
-    if chosen.size == 0:
+    patch = (np.hypot(*(mid - point[:, None])) <= 0.5 * width * (1 + 1e-9)) \
+        & (np.asarray(outward, float) @ normal > 0.5)
+    if not patch.any():
         return None
-    fb = FacetBasis(body.mesh, body.basis.elem, facets=chosen)
+    fb = FacetBasis(body.mesh, body.basis.elem, facets=facets[patch])
     bx = asm(LinearForm(lambda v, w: v[0]), fb)
     by = asm(LinearForm(lambda v, w: v[1]), fb)
-    length = float(np.hypot(*tangent[:, near & (np.asarray(outward, float) @ normal > 0.5)]).sum())
-    return np.vstack([bx, by]) / length
+    return np.vstack([bx, by]) / float(np.hypot(*tangent[:, patch]).sum())
 
 
 def rigid_fields(body: PlaneStressBody, attachment: str) -> np.ndarray:
@@ -347,7 +345,7 @@ def frame_modes(body: PlaneStressBody, count: int, attachment: str) -> PlaneStre
     big = np.argmax(np.abs(phi), axis=0)               # deterministic sign: largest entry > 0
     phi *= np.sign(phi[big, np.arange(count)])
     return PlaneStressModes(body, attachment, phi, np.sqrt(np.clip(lam, 0.0, None)),
-                            held_dofs(body, attachment))
+                            held_dofs(T))
 
 
 @dataclass(frozen=True)

@@ -54,7 +54,7 @@ def test_first_bending_frequency_parts_from_euler_bernoulli_like_h_over_l_square
         deficit = 1.0 - w / euler
         timoshenko = 0.5 * (BETA[attachment] / L) ** 2 * R2(h) * SHEAR
         # the simply-supported estimate of the coefficient: measured 0.92-0.93 (free-free)
-        # and 0.97-0.98 (pinned-free) of it
+        # and 0.96-0.97 (pinned-free) of it
         assert 0.85 < deficit / timoshenko < 1.0
         deficits.append(deficit / slenderness**2)
     assert deficits[1] / deficits[0] == pytest.approx(1.0, abs=0.02)     # (h/L)² law

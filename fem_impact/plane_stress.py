@@ -26,6 +26,7 @@ class PlaneStressModel(FlexibleModel):
     """FlexibleModel of a plane-stress body; `fe` holds its `PlaneStressModes`."""
     fe: object = None
     contact_width: float = 0.0      # m: face patch a contact's force spreads over (0: a node)
+    family: str = ""                # the scene's mode family (it names the frame)
 
     @property
     def coupled(self):
@@ -47,8 +48,8 @@ class PlaneStressModel(FlexibleModel):
         """What `run --json` lists under modes.BODY."""
         body = self.fe.body
         kind = "quads (Q2)" if type(body.mesh).__name__ == "MeshQuad" else "triangles (P2)"
-        return [{"family": self.fe.attachment, "count": self.n, "source": "fe",
-                 "theory": "plane-stress",
+        return [{"family": self.family, "count": self.n, "source": "fe (plane stress)",
+                 "theory": "plane-stress", "attachment": self.fe.attachment,
                  "description": f"plane stress, {body.mesh.t.shape[1]} {kind}, thickness "
                                 f"{body.thickness:.4g} m, {body.basis.N} DOFs"}]
 
@@ -116,4 +117,5 @@ def plane_stress_model(body: FlexibleBody) -> PlaneStressModel:
     return PlaneStressModel(body.name, inv.mass, body.length, float(inv.first_moment[0]),
                             inv.inertia_origin, (), (), inv.sbar, inv.s_x, inv.m_theta_f,
                             inv.m_diag, inv.k_diag, c_diag, inv.gyro, fe=modes,
-                            contact_width=height if body.contact_width is None else body.contact_width)
+                            contact_width=height if body.contact_width is None else body.contact_width,
+                            family=spec.family)

@@ -164,7 +164,8 @@ def test_run_lists_the_plane_stress_modes_and_the_midline_moves():
     from fem_impact.time_history import body_field
     result = simulate(load_scene("axial-free", PLANE))
     (entry,) = result.to_dict()["modes"]["rod"]
-    assert entry["theory"] == "plane-stress" and entry["count"] == 12 and entry["family"] == "free-free"
+    assert entry["theory"] == "plane-stress" and entry["count"] == 12 and entry["family"] == "bar-free-free"
+    assert entry["attachment"] == "free-free" and entry["source"] == "fe (plane stress)"
     model = result.system.models[1]
     # mid-line shapes interpolate the nodal ones: exact at a dof location
     loc = ps.nearest_location(model.fe.body, (0.75, 0.0))

@@ -69,15 +69,17 @@ class PlaneStressModel(FlexibleModel):
 
     def contact_point(self, position, outward):
         """(x, y, S) of a contact at `position` facing `outward` (unit vector in the frame):
-        the boundary dof location it touches (`modal.plane_stress.contact_location`) and S,
+        the boundary dof location it touches (`modal.plane_stress.contact_location`; for a
+        position (x, y), the boundary dof location nearest that point) and S,
         the mean of the modes over the face patch of width `contact_width` around it (the
         node's S for width 0 or a patch narrower than the facets; `modal.plane_stress.face_mean`)."""
-        from fem_impact.modal.plane_stress import contact_location, face_mean
+        from fem_impact.modal.plane_stress import contact_location, face_mean, nearest_location
         if self.fe.body.mirrored and abs(outward[1]) > abs(outward[0]):
             raise SceneError(f"bodies.{self.name}.modes.symmetric", "symmetric modes take a contact "
                              "on the mid-line along the body's axis; this one strikes a face: remove it")
         body = self.fe.body
-        k = contact_location(body, position, outward)
+        k = (nearest_location(body, position, boundary=True) if isinstance(position, tuple)
+             else contact_location(body, position, outward))
         x, y = body.locations[:, k]
         mean = face_mean(body, k, outward, self.contact_width) if self.contact_width > 0 else None
         return float(x), float(y), (self.fe.shape(k) if mean is None else mean @ self.fe.phi)

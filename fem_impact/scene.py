@@ -91,7 +91,7 @@ class Contact:
     bodies: tuple                     # (A, B); "ground" for a fixed stop
     normal: tuple                     # unit vector from A into B, global at t=0
     stiffness: float                  # K_h, N/m^1.5
-    position: Optional[float]         # material coordinate on the flexible body, m
+    position: Optional[float]         # material coordinate on the flexible body, m ((x, y) of a plane-stress boundary point)
     surface: str = "point"            # "point": n fixed in space; "flat": n turns with B
     ground_point: Optional[tuple] = None
     # Contact law (fem_impact.laws): "hertz" | "hunt-crossley" | "lankarani-nikravesh" | "thornton"

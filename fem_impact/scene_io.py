@@ -303,8 +303,11 @@ def _contact(name: str, t: dict, bodies: dict) -> Contact:
         body = bodies[flexible[0]]
         if "position" not in t:
             raise SceneError(f"{path}.position", f"give the material coordinate on {body.name!r} (m)")
-        position = f.number(t["position"], f"{path}.position")
-        if not 0.0 <= position <= body.length:
+        if body.theory == "plane-stress" and isinstance(t["position"], list):
+            position = f.vector2(t["position"], f"{path}.position")     # a point of the mesh boundary
+        else:
+            position = f.number(t["position"], f"{path}.position")
+        if not 0.0 <= (position[0] if isinstance(position, tuple) else position) <= body.length:
             raise SceneError(f"{path}.position", f"{position} m is off the body: it must lie in "
                              f"[0, {body.length}] along {body.name!r}")
     elif "position" in t:

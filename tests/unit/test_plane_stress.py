@@ -227,3 +227,16 @@ def test_contact_width_is_a_plane_stress_field():
     system = build_system(load_scene("axial-free", PLANE + ["bodies.rod.contact_width=0"]))
     end = ps.nearest_location(system.models[1].fe.body, (0.0, 0.0))
     assert np.array_equal(system.contacts[0].b.shape, system.models[1].fe.shape(end))
+
+
+def test_contact_at_a_given_boundary_point():
+    over = ['bodies.beam.theory="plane-stress"', "bodies.beam.modes.count=6", "bodies.beam.modes.elements=[20, 2]"]
+    h = np.sqrt(12 * 2.1e-8 / 1.92e-4)
+    by_x = build_system(load_scene("transverse-free", over)).contacts[0].a
+    by_point = build_system(load_scene("transverse-free", over + [f"contacts.impact.position=[0.19, {float(h / 2)!r}]"])).contacts[0].a
+    assert (by_point.material, by_point.material_y) == (by_x.material, by_x.material_y)
+    assert np.array_equal(by_point.shape, by_x.shape)
+    with pytest.raises(SceneError, match="off the body"):
+        load_scene("transverse-free", over + ["contacts.impact.position=[0.3, 0.0]"])
+    with pytest.raises(SceneError, match="must be a number"):
+        load_scene("transverse-free", ["contacts.impact.position=[0.19, 0.0]"])     # 1D: x only

@@ -240,3 +240,53 @@ def test_contact_at_a_given_boundary_point():
         load_scene("transverse-free", over + ["contacts.impact.position=[0.3, 0.0]"])
     with pytest.raises(SceneError, match="must be a number"):
         load_scene("transverse-free", ["contacts.impact.position=[0.19, 0.0]"])     # 1D: x only
+
+
+@pytest.fixture(scope="module", params=[("free-beam", 1), ("transverse-rigid", 0)])
+def turning_strip(request):
+    """Turning plane-stress beams (G assembled), 8 modes on a 16 × 2 mesh: free–free
+    (S̄ = m_θf = 0) and clamped (S̄, m_θf ≠ 0)."""
+    scene, index = request.param
+    return build_system(load_scene(scene, ['bodies.beam.theory="plane-stress"', "bodies.beam.modes.count=8",
+                                           "bodies.beam.modes.elements=[16, 2]"])).models[index]
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_floating_frame_inertia_is_the_fe_kinetic_energy(turning_strip, seed):
+    """½ q̇ᵀM(q)q̇ from the invariants (m, c₀, I_O, S̄, s_x, m_θf, M_ff, G) equals ½ vᵀ M_FE v
+    of the FE velocity field v = Aᵀ Ṙ + θ̇ J (x̄ + Φq) + Φq̇ (body axes) for a turning,
+    deformed strip; likewise p and the angular momentum about the frame origin. Exact
+    algebra on the same matrices: 1e-12. A wrong sign of G or of m_θf fails it."""
+    model = turning_strip
+    body, phi = model.fe.body, model.fe.phi
+    M = body.mass_matrix
+    ex, ey, pos, _ = body.fields
+    rng = np.random.default_rng(seed)
+    q = np.concatenate([[0.01, -0.02, 0.4], 1e-3 * rng.standard_normal(model.n)])
+    qd = np.concatenate([[0.5, -0.2, 7.0], 0.3 * rng.standard_normal(model.n)])
+    A = np.array([[np.cos(q[2]), -np.sin(q[2])], [np.sin(q[2]), np.cos(q[2])]])
+    vr = A.T @ qd[:2]
+    u = pos + phi @ q[3:]
+    v = vr[0] * ex + vr[1] * ey + qd[2] * body.turn(u) + phi @ qd[3:]
+    kinetic = 0.5 * v @ M @ v
+    assert model.kinetic_energy(q, qd) == pytest.approx(kinetic, rel=1e-12)
+    assert 0.5 * qd @ model.mass_matrix(q) @ qd == pytest.approx(kinetic, rel=1e-12)
+    p, h, inertia, _ = model.momenta(q, qd)
+    assert np.allclose(A.T @ p, [ex @ M @ v, ey @ M @ v], rtol=1e-12, atol=0)
+    assert h == pytest.approx(body.turn(u) @ M @ v, rel=1e-12)           # ∫ρt (u × v) dA
+    assert inertia == pytest.approx(u @ M @ u, rel=1e-12)
+
+
+def test_a_scene_runs_a_triangle_mesh_file(tmp_path):
+    """The rod from a meshio file of P2 triangles (on 0 <= y <= h: re-centred) against the
+    generated Q2 rectangle of the same nodes: same e to the elements' difference (1e-3)."""
+    from fem_impact import simulate
+    mesh = ps.rectangle(1.5, 0.02, 60, 2).to_meshtri()
+    points = np.column_stack([mesh.p[0], mesh.p[1] + 0.01, np.zeros(mesh.p.shape[1])])
+    path = tmp_path / "rod.vtu"
+    meshio.write(path, meshio.Mesh(points, [("triangle", mesh.t.T)]))
+    base = ['bodies.rod.theory="plane-stress"', "bodies.rod.height=0.02", "bodies.rod.modes.count=30"]
+    tri = simulate(load_scene("axial-free", base + [f'bodies.rod.modes.mesh="{path}"']))
+    quad = simulate(load_scene("axial-free", base + ["bodies.rod.modes.elements=[60, 2]"]))
+    assert isinstance(tri.system.models[1].fe.body.mesh, type(mesh))
+    assert abs(tri.e - quad.e) < 1e-3

@@ -46,8 +46,9 @@ class PlaneStressModel(FlexibleModel):
 
     def mode_summary(self):
         """What `run --json` lists under modes.BODY."""
+        from skfem import MeshQuad
         body = self.fe.body
-        kind = "quads (Q2)" if type(body.mesh).__name__ == "MeshQuad" else "triangles (P2)"
+        kind = "quads (Q2)" if isinstance(body.mesh, MeshQuad) else "triangles (P2)"
         return [{"family": self.family, "count": self.n, "source": "fe (plane stress)",
                  "theory": "plane-stress", "attachment": self.fe.attachment,
                  "description": f"plane stress, {body.mesh.t.shape[1]} {kind}, thickness "

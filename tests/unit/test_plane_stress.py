@@ -166,6 +166,7 @@ def test_run_lists_the_plane_stress_modes_and_the_midline_moves():
     (entry,) = result.to_dict()["modes"]["rod"]
     assert entry["theory"] == "plane-stress" and entry["count"] == 12 and entry["family"] == "bar-free-free"
     assert entry["attachment"] == "free-free" and entry["source"] == "fe (plane stress)"
+    assert entry["description"].startswith("plane stress, 80 quads (Q2)")
     model = result.system.models[1]
     # mid-line shapes interpolate the nodal ones: exact at a dof location
     loc = ps.nearest_location(model.fe.body, (0.75, 0.0))
@@ -279,7 +280,7 @@ def test_floating_frame_inertia_is_the_fe_kinetic_energy(turning_strip, seed):
 
 def test_a_scene_runs_a_triangle_mesh_file(tmp_path):
     """The rod from a meshio file of P2 triangles (on 0 <= y <= h: re-centred) against the
-    generated Q2 rectangle of the same nodes: same e to the elements' difference (1e-3)."""
+    generated Q2 rectangle of the same nodes: the same e (measured 3e-9 apart)."""
     from fem_impact import simulate
     mesh = ps.rectangle(1.5, 0.02, 60, 2).to_meshtri()
     points = np.column_stack([mesh.p[0], mesh.p[1] + 0.01, np.zeros(mesh.p.shape[1])])
@@ -289,4 +290,4 @@ def test_a_scene_runs_a_triangle_mesh_file(tmp_path):
     tri = simulate(load_scene("axial-free", base + [f'bodies.rod.modes.mesh="{path}"']))
     quad = simulate(load_scene("axial-free", base + ["bodies.rod.modes.elements=[60, 2]"]))
     assert isinstance(tri.system.models[1].fe.body.mesh, type(mesh))
-    assert abs(tri.e - quad.e) < 1e-3
+    assert abs(tri.e - quad.e) < 1e-6

@@ -70,7 +70,7 @@ class RigidBodyModel:
         """(p (kg·m/s), H about the reference point (kg·m²/s), I about it, cm offset)."""
         return self.mass * qd[:2], self.inertia * qd[2], self.inertia, np.zeros(2)
 
-    def point(self, q, material=None, shape=None):
+    def point(self, q, material=None, shape=None, y=0.0):
         return eq.rigid_point(q)
 
     def kinetic_energy(self, q, qd):
@@ -122,8 +122,9 @@ class FlexibleModel:
         ends = np.cumsum([ms.count for ms in self.modes])
         return np.split(self.frequencies, ends[:-1])
 
-    def shape_matrix(self, x: float) -> np.ndarray:
-        """S(x): (2, n) local displacement per modal coordinate at material point x."""
+    def shape_matrix(self, x: float, y: float = 0.0) -> np.ndarray:
+        """S(x): (2, n) local displacement per modal coordinate at material point x (a 1D
+        body's section moves as its mid-line point: y is not used)."""
         rows = np.zeros((2, self.n))
         start = 0
         for modes, kind in zip(self.modes, self.kinds):
@@ -169,11 +170,23 @@ class FlexibleModel:
         c = self.first_moment(q[3:])
         return gen[:2], gen[2], M_rr[2, 2], rotation(q[2]) @ c / self.mass
 
-    def point(self, q, x, shape=None):
-        """Global position of material point x and its Jacobian (2, 3+n).
+    def point(self, q, x, shape=None, y=0.0):
+        """Global position of material point (x, y) and its Jacobian (2, 3+n).
 
-        shape: S(x) if already known (contacts evaluate it once)."""
-        return eq.flexible_point(q, x, self.shape_matrix(x) if shape is None else shape)
+        shape: S(x, y) if already known (contacts evaluate it once)."""
+        return eq.flexible_point(q, x, self.shape_matrix(x, y) if shape is None else shape, y)
+
+    def mode_summary(self):
+        """What `run --json` lists under modes.BODY: one entry per mode set, with its
+        natural frequencies (rad/s)."""
+        return [{"family": ms.family, "theory": ms.theory, "count": ms.count,
+                 "source": ms.source, "description": ms.description,
+                 "frequencies_rad_s": omega.tolist()}
+                for ms, omega in zip(self.modes, self.set_frequencies())]
+
+    def contact_point(self, position, outward):
+        """(x, y, S) of the contact point at material coordinate `position`: the mid-line."""
+        return float(position), 0.0, self.shape_matrix(position)
 
     def strain_energy(self, q):
         return 0.5 * (self.k_diag * q[3:]) @ q[3:]

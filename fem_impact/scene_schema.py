@@ -64,8 +64,14 @@ FLEXIBLE_BODY = _COMMON + (
     Field("axial_modes", "", "optional extra bar mode set on a beam (axial and bending "
           "together), a table like `modes`"),
     Field("theory", "", '"bar" (default for bar modes), "euler-bernoulli" (default for beam '
-          'modes), "timoshenko" (shear and rotary inertia, docs/timoshenko.md)',
+          'modes), "timoshenko" (shear and rotary inertia, docs/timoshenko.md), "plane-stress" '
+          "(a 2D continuum of FE modes on a mesh, docs/plane-stress.md)",
           choices="fem_impact.theories:KNOWN_THEORIES"),
+    Field("height", "m", "plane stress only: the in-plane depth h, at most the length; the "
+          "thickness is area/height; default √(12 I/A) from `second_moment_of_area`",
+          limits="LENGTH_RANGE"),
+    Field("contact_width", "m", "plane stress only: the face patch a contact force spreads "
+          "over, 0 ≤ width ≤ length (0: one node); default the height"),
     Field("shear_modulus", "Pa", "G, Timoshenko only; default E/(2(1 + ν))", limits="MODULUS_RANGE"),
     Field("shear_coefficient", "–", "κ, Timoshenko only, 0 < κ ≤ 1; default from `section`"),
     Field("section", "", 'Timoshenko only: "rectangle" (κ = 10(1+ν)/(12+11ν), the default) or '
@@ -78,8 +84,13 @@ MODES = (
     Field("source", "", '"analytic" (default) or "fe" (scikit-fem twins, the same interface)'),
     Field("element", "", 'FE only: "P1", "P2" (bar default), "P3" …, "hermite" (beam default)'),
     Field("elements", "", "FE only: a uniform mesh of this many elements (default 24·count, "
-          "at least 64), ≤ MAX_ELEMENTS"),
-    Field("mesh", "", "FE only: a mesh file, a name under meshes/ or a path"),
+          "at least 64), ≤ MAX_ELEMENTS; plane stress: [nx, ny], the generated rectangle's "
+          "biquadratic quads along and across (default ny = 2, nx = max(L/h, 2(count + 2)))"),
+    Field("mesh", "", "FE only: a mesh file, a name under meshes/ or a path; plane stress: a "
+          "2D meshio file of only triangles (P2) or only quads (Q2) on 0 ≤ x ≤ L"),
+    Field("symmetric", "", "plane stress only: true keeps the modes symmetric about the "
+          "mid-line (the half strip, ny even), for a contact on the mid-line along the axis; "
+          "default false"),
     Field("mass", "", 'FE only: "consistent" (default; frequencies converge from above at '
           'h^(2p), Hermite h⁴) or "blended" (h^(2p+2), Hermite h⁶)',
           choices="fem_impact.modal:MASS_MATRICES"),
@@ -103,7 +114,9 @@ CONTACT = (
     Field("normal", "–", "unit normal from A into B, global at t = 0; default [1, 0]"),
     Field("surface", "", '"point" (default): the normal is fixed in space; "flat": it turns '
           "with B (angular momentum is then conserved exactly)"),
-    Field("position", "m", "material coordinate on the flexible body; must lie on it"),
+    Field("position", "m", "material coordinate x on the flexible body; must lie on it; "
+          "plane stress also [x, y], the boundary point nearest it (default: the end face's "
+          "mid-line point, or the face the normal points to)"),
     Field("stiffness", "N/m^1.5", "Hertz constant K_h; or `radius`", limits="STIFFNESS_RANGE"),
     Field("radius", "m", "instead of `stiffness`: K_h = (4/3)E*√R from both sides' E and ν",
           limits="RADIUS_RANGE"),

@@ -17,6 +17,7 @@ BUILDERS = {
     "bar": "fem_impact.bodies:line_model",
     "euler-bernoulli": "fem_impact.bodies:line_model",
     "timoshenko": "fem_impact.bodies:line_model",
+    "plane-stress": "fem_impact.plane_stress:plane_stress_model",
 }
 
 

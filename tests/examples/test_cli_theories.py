@@ -38,7 +38,8 @@ def test_modes_command_on_a_timoshenko_family():
 
 
 @pytest.mark.parametrize("args, words", [
-    (["run", "transverse-free", "--set", 'bodies.beam.theory="plane-stress"'], "bodies.beam.theory"),
+    (["run", "transverse-free", "--set", 'bodies.beam.theory="kirchhoff"'], "bodies.beam.theory"),
+    (["run", "axial-free", "--set", 'bodies.rod.theory="plane-stress"'], "bodies.rod.height"),
     (["modes", "timoshenko-cantilever", "--element", "hermite"], "--element"),
     (["modes", "timoshenko-cantilever", "--slenderness", "0.1"], "--slenderness"),
     (["modes", "beam-cantilever", "--slenderness", "10"], "--slenderness"),

@@ -24,7 +24,6 @@ def test_defaults_follow_the_mode_family():
 @pytest.mark.parametrize("scene, override, words", [
     ("axial-free", {"bodies.rod.theory": "timoshenko"}, "needs beam modes"),
     ("transverse-free", {"bodies.beam.theory": "bar"}, "needs a bar family"),
-    ("transverse-free", {"bodies.beam.theory": "plane-stress"}, "not available in this build"),
     ("transverse-free", {"bodies.beam.theory": "kirchhoff"}, "must be one of"),
     ("transverse-free", {"bodies.beam.modes.family": "timoshenko-pinned-free",
                          "bodies.beam.theory": "euler-bernoulli"}, "Timoshenko family"),
@@ -40,11 +39,18 @@ def test_bad_theory_names_the_field(scene, override, words):
     assert info.value.field.startswith("bodies.")
 
 
-def test_plane_stress_plugs_in_with_one_line(monkeypatch):
-    monkeypatch.setitem(theories.BUILDERS, "plane-stress", "fem_impact.bodies:line_model")
+def test_a_theory_without_a_builder_is_refused(monkeypatch):
+    monkeypatch.delitem(theories.BUILDERS, "plane-stress")
+    with pytest.raises(SceneError, match="not available in this build") as info:
+        load_scene("transverse-free", {"bodies.beam.theory": "plane-stress"})
+    assert info.value.field == "bodies.beam.theory"
+
+
+def test_plane_stress_plugs_in_with_one_line():
+    from fem_impact.plane_stress import plane_stress_model
     scene = load_scene("transverse-free", {"bodies.beam.theory": "plane-stress"})
     assert scene.bodies["beam"].theory == "plane-stress"
-    assert theories.builder("plane-stress") is theories.builder("euler-bernoulli")
+    assert theories.builder("plane-stress") is plane_stress_model
 
 
 def test_shear_inputs_reach_the_shear_ratio():

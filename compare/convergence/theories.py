@@ -45,16 +45,19 @@ def theory_overrides(scene, theory: str, scale: float = 1.0, count: int | None =
     return out
 
 
-def theory_study(scene, counts, scales=(1.0,), theories=THEORIES_HERE, rtol=1e-8, cache=None) -> list:
-    """Rows {theory, scale, slenderness L/h, count, e, wall_time_s} of every combination."""
+def theory_study(scene, counts, scales=(1.0,), theories=THEORIES_HERE, rtol=1e-8, cache=None,
+                 plane_extra=()) -> list:
+    """Rows {theory, scale, slenderness L/h, count, e, wall_time_s} of every combination;
+    `plane_extra`: more overrides for the plane-stress runs (e.g. symmetric modes)."""
     resolved = load_scene(scene)
     body = resolved.bodies[flexible_body(resolved)]
     rows = []
     for theory in theories:
         for scale in scales:
             for count in counts:
+                extra = list(plane_extra) if theory == "plane-stress" else []
                 run = run_scene(scene, theory_overrides(scene, theory, scale, count)
-                                + [f"solver.rtol={rtol!r}"], cache)
+                                + [f"solver.rtol={rtol!r}"] + extra, cache)
                 rows.append({"theory": theory, "scale": scale,
                              "slenderness": body.length / (scale * reference_depth(body)),
                              "count": count, "e": run.e, "wall_time_s": run.wall_time_s})

@@ -75,14 +75,15 @@ def _json_data(data, wall):
 
 def _document(data, quick, start, progress):
     """The Document: each section builds its own figures (the slow part)."""
-    from fem_impact.compare.report import beyond, context, motion, sections, summary
+    from fem_impact.compare.report import beyond, context, motion, sections, summary, theories
     from fem_impact.compare.report.document import Document
     from fem_impact.compare.report.format import Paragraph
     builders = [lambda: summary.summary_section(data), lambda: sections.paper_section(data),
                 lambda: sections.continuum_section(data),
                 lambda: sections.convergence_section(data), lambda: sections.modes_section(data),
                 lambda: motion.history_section(data), lambda: motion.renders_section(data),
-                lambda: beyond.beyond_section(data, quick), lambda: context.parameters_section(data)]
+                lambda: beyond.beyond_section(data, quick),
+                lambda: theories.theories_section(data, quick), lambda: context.parameters_section(data)]
     built = []
     with progress.phase("figures and sections", len(builders) + 2) as phase:
         for build in builders:

@@ -88,7 +88,8 @@ CROSSVAL_MODULES = ("fem_impact.compare.crossval", "fem_impact.compare.convergen
 RENDER_MODULES = ("fem_impact.compare.export.render", "fem_impact.compare.export.vtk")
 RENDER_PACKAGES = ("pyvista", "vtk")
 FIGURE_MODULES = ("fem_impact.compare.report.figures",)
-ARTEFACT_PREFIXES = ("history-", "crossval-", "render-", "figure-", "pareto-", "maps-", "plastic-")
+ARTEFACT_PREFIXES = ("history-", "crossval-", "render-", "figure-", "pareto-", "maps-", "plastic-",
+                     "theories-")
 
 
 def plain(value):

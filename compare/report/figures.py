@@ -274,6 +274,37 @@ def build_loss_split(split):
     return fig
 
 
+def build_theories(study, part_ways):
+    """e against the mode count at the scenes' own depth, one curve per theory (pendulum,
+    rod), and |e − e_1D| against L/h at each theory's largest count, with the level
+    `part_ways` (`compare.report.theories`)."""
+    from fem_impact.compare.report.theories import differences
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2), layout="constrained")
+    k = 0
+    for ax, (scene, ref) in zip(axes, (("pendulum", "euler-bernoulli"), ("rod", "bar"))):
+        rows = study[scene]
+        for theory in dict.fromkeys(r["theory"] for r in rows):
+            pts = sorted((r["count"], r["e"]) for r in rows if r["theory"] == theory and r["scale"] == 1.0)
+            ax.plot(*zip(*pts), label=f"{scene}: {theory}", **style(k))
+            k += 1
+        _labels(ax, "modes", "e", f"{scene}, its own depth")
+    ax = axes[2]
+    for scene, ref in (("pendulum", "euler-bernoulli"), ("rod", "bar")):
+        diffs = differences(study[scene], ref)
+        for theory in dict.fromkeys(d["theory"] for d in diffs):
+            mine = [d for d in diffs if d["theory"] == theory]
+            top = max(d["count"] for d in mine)
+            pts = sorted((d["slenderness"], max(abs(d["difference"]), 1e-12)) for d in mine if d["count"] == top)
+            ax.loglog(*zip(*pts), label=f"{scene}: |{theory} − {ref}|, {top} modes", **style(k))
+            k += 1
+    ax.axhline(part_ways, color="0.4", lw=0.8, ls=":", label=f"|Δe| = {part_ways:g}")
+    _labels(ax, "slenderness L/h", "|e − e_1D|", "where the theories part ways")
+    _log_ticks(ax)
+    legend_below(fig, axes)
+    return fig
+
+
 convergence_figure = _as_png(build_convergence)
 cost_figure = _as_png(build_cost)
 mesh_figure = _as_png(build_mesh)
@@ -283,3 +314,4 @@ force_figure = _as_png(build_force)
 generic_history_figure = _as_png(build_generic_history)
 pareto_figure = _as_png(build_pareto)
 loss_split_figure = _as_png(build_loss_split)
+theories_figure = _as_png(build_theories)

@@ -24,7 +24,8 @@ WITHOUT = ("import sys; sys.modules.update(dict.fromkeys(sys.argv.pop(1).split('
            "from fem_impact.cli import main; sys.exit(main())")
 SECTIONS = ("Summary", "Contents", "The paper's figures beside ours", "Continuum references",
             "Convergence in the mode count", "FE modes: convergence in the mesh size",
-            "FE modes against the analytic families", "Time histories", "Renders", "Parameters",
+            "FE modes against the analytic families", "Time histories", "Renders",
+            "Where Euler–Bernoulli stops", "Parameters",
             "Software, timings, notes", "Appendix: every run")
 ROOT = Path(__file__).resolve().parents[2]
 RENDERS = importlib.util.find_spec("pyvista") is not None    # the renders need the render extra
@@ -77,7 +78,7 @@ def test_html_is_self_contained_with_the_sections(quick_report):
         assert f">{section}" in text, section
     images = re.findall(r'<img alt="([^"]+)" src="data:image/png;base64,([A-Za-z0-9+/=]+)"', text)
     names = {name for name, _ in images}
-    expected = {"convergence-axial", "cost-axial", "mesh", "history-axial", "force"}
+    expected = {"convergence-axial", "cost-axial", "mesh", "history-axial", "force", "theories"}
     if RENDERS:
         expected |= {"render-modes-axial-rigid", "render-frames-axial-rigid"}
     assert expected <= names
@@ -177,7 +178,7 @@ def test_cached_rerun_computes_nothing_and_quiet_is_silent(quick_report, tmp_pat
     assert again.stderr == "" and again.stdout == ""
     cache = _json(again_dir)["cache"]
     kinds = {"simulations", "scene runs", "continuum references", "mode cross-validation",
-             "figures", "pareto", "maps", "plastic"}
+             "figures", "pareto", "maps", "plastic", "theories"}
     if RENDERS:
         kinds.add("renders")
     assert set(cache) == kinds

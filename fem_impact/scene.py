@@ -21,9 +21,10 @@ class ModeSpec:
     source: str = "analytic"          # "analytic" | "fe"
     damping_ratio: float = 0.0        # modal damping ζ, dimensionless
     element: Optional[str] = None     # FE only: "P1", "P2", "hermite", ...
-    elements: Optional[int] = None    # FE only: uniform mesh with this many elements
-    mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path)
+    elements: Optional[int] = None    # FE only: uniform mesh with this many elements ([nx, ny] in plane stress)
+    mesh: Optional[str] = None        # FE only: a mesh file (under meshes/ or a path; 2D in plane stress)
     mass: Optional[str] = None        # FE only: "consistent" (default) | "blended"
+    symmetric: bool = False           # plane stress: only the modes symmetric about the mid-line
 
 
 @dataclass(frozen=True)
@@ -63,11 +64,13 @@ class FlexibleBody:
     held: tuple
     moment_of_inertia: Optional[float] = None   # override of ρA L³/3 about x=0, kg·m²
     poisson_ratio: float = 0.3
-    # fem_impact.theories: "bar" | "euler-bernoulli" | "timoshenko" | "plane-stress"
+    # fem_impact.theories: "bar" | "euler-bernoulli" | "timoshenko" | "plane-stress" (docs/plane-stress.md)
     theory: str = "euler-bernoulli"
     shear_modulus: Optional[float] = None        # G, Pa; default E/(2(1 + ν))
     shear_coefficient: Optional[float] = None    # κ; default from the section (Cowper)
     section: str = "rectangle"                   # "rectangle" | "circle", for the default κ
+    height: Optional[float] = None    # plane stress: in-plane depth h (m); thickness = area / h
+    contact_width: Optional[float] = None   # plane stress: face patch a contact spreads over (m); None: h
 
     @property
     def radius_of_gyration(self) -> Optional[float]:
@@ -107,7 +110,7 @@ class Contact:
     bodies: tuple                     # (A, B); "ground" for a fixed stop
     normal: tuple                     # unit vector from A into B, global at t=0
     stiffness: float                  # K_h, N/m^1.5
-    position: Optional[float]         # material coordinate on the flexible body, m
+    position: Optional[float]         # material coordinate on the flexible body, m ((x, y) of a plane-stress boundary point)
     surface: str = "point"            # "point": n fixed in space; "flat": n turns with B
     ground_point: Optional[tuple] = None
     # Contact law (fem_impact.laws): "hertz" | "hunt-crossley" | "lankarani-nikravesh" | "thornton"

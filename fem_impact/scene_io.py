@@ -10,7 +10,7 @@ import math
 from pathlib import Path
 
 from fem_impact.modal import MASS_MATRICES
-from fem_impact.modal.modeset import ALL_FAMILIES
+from fem_impact.modal.modeset import ALL_FAMILIES, FAMILIES
 from fem_impact import fields as f
 from fem_impact import scene_schema as schema
 from fem_impact.errors import SceneError
@@ -32,6 +32,10 @@ _FLEX_KEYS = schema.keys(schema.FLEXIBLE_BODY)
 _CONTACT_KEYS = schema.keys(schema.CONTACT)
 _TOP_KEYS = schema.keys(schema.TOP)
 _SECTIONS = ("rectangle", "circle")
+# A plane-stress mode set is an FE set on a 2D mesh: no 1D element or mass-matrix choice.
+_PLANE_MODE_KEYS = _MODE_KEYS - {"element", "mass"}
+_PLANE_ONLY = ("height", "contact_width")            # body fields of plane stress only
+_TIMOSHENKO_ONLY = ("shear_modulus", "shear_coefficient", "section")
 
 
 def load_scene(name_or_path, overrides=None) -> Scene:
@@ -104,6 +108,8 @@ def _modes(t, path) -> ModeSpec:
         mesh=None if "mesh" not in t else f.string(t["mesh"], f"{path}.mesh"),
         mass=None if "mass" not in t else f.choice(t["mass"], f"{path}.mass", MASS_MATRICES),
     )
+    if "symmetric" in t:
+        raise SceneError(f"{path}.symmetric", 'applies to theory = "plane-stress" only')
     if spec.source == "analytic" and (spec.element or spec.elements or spec.mesh or spec.mass):
         raise SceneError(path, 'element, elements, mesh and mass apply to source = "fe" only')
     if spec.source == "fe":
@@ -191,6 +197,9 @@ def _flexible(name, t, path, motion, youngs):
         f.density(density, f"{path}.mass")       # the density it implies must be real too
     else:
         raise SceneError(f"{path}.density", "give density (kg/m³) or mass (kg)")
+    if t.get("theory") == "plane-stress":      # its modes table is a 2D mesh's, not a 1D set
+        _available("plane-stress", path)
+        return _plane_stress(name, t, path, motion, youngs, length, area, density)
     modes = _modes(t["modes"], f"{path}.modes")
     axial = None if "axial_modes" not in t else _modes(t["axial_modes"], f"{path}.axial_modes")
     if axial and (not axial.family.startswith("bar") or modes.family.startswith("bar")):
@@ -203,6 +212,9 @@ def _flexible(name, t, path, motion, youngs):
         raise SceneError(f"{path}.second_moment_of_area", "beam modes need EI: give the second moment of area (m⁴)")
     inertia = t.get("moment_of_inertia")
     _check_held_motion(motion, path)
+    for key in _PLANE_ONLY:
+        if key in t:
+            raise SceneError(f"{path}.{key}", 'applies to theory = "plane-stress" only')
     return FlexibleBody(
         name=name, length=length, area=area, density=density, youngs_modulus=youngs,
         second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
@@ -215,13 +227,78 @@ def _flexible(name, t, path, motion, youngs):
         **motion)
 
 
-def _theory(t, path, modes) -> str:
-    """`theory`: known, available in this build, and one the mode family can take."""
-    implied = default_theory(modes.family)
-    theory = f.choice(t.get("theory", implied), f"{path}.theory", KNOWN_THEORIES)
+def _symmetric(mt, mpath):
+    """`modes.symmetric` of a plane-stress body: a bool, on a generated rectangle."""
+    value = mt.get("symmetric", False)
+    if not isinstance(value, bool):
+        raise SceneError(f"{mpath}.symmetric", f"must be true or false, got {f.shown(value)}")
+    if value and "mesh" in mt:
+        raise SceneError(f"{mpath}.symmetric", "applies to the generated rectangle (elements), not a mesh file")
+    if value and "elements" in mt and isinstance(mt["elements"], list) and len(mt["elements"]) == 2 \
+            and isinstance(mt["elements"][1], int) and mt["elements"][1] % 2:
+        raise SceneError(f"{mpath}.elements", "symmetric modes mesh half the height: give an even ny")
+    return value
+
+
+def _plane_stress(name, t, path, motion, youngs, length, area, density):
+    """A plane-stress body (docs/plane-stress.md): modes from a 2D mesh, thickness area/height."""
+    for key in ("axial_modes", "moment_of_inertia") + _TIMOSHENKO_ONLY:
+        if key in t:
+            raise SceneError(f"{path}.{key}", 'does not apply to theory = "plane-stress" (its modes '
+                             "carry axial, bending and shear motion, and I_O comes from the mesh); remove it")
+    mpath = f"{path}.modes"
+    mt = t["modes"]
+    f.check_keys(mt, _PLANE_MODE_KEYS, mpath)
+    if "family" not in mt or "count" not in mt:
+        raise SceneError(mpath, 'needs family and count, e.g. {family = "bar-free-free", count = 80}')
+    if mt.get("source", "fe") != "fe":
+        raise SceneError(f"{mpath}.source", 'plane-stress modes are FE modes: give "fe" or leave it out')
+    if "elements" in mt and "mesh" in mt:
+        raise SceneError(f"{mpath}.elements", "give either elements (a generated rectangle) or mesh, not both")
+    spec = ModeSpec(
+        family=f.choice(mt["family"], f"{mpath}.family", FAMILIES),
+        count=f.mode_count(mt["count"], f"{mpath}.count"), source="fe",
+        damping_ratio=f.damping_ratio(mt.get("damping_ratio", 0.0), f"{mpath}.damping_ratio"),
+        elements=None if "elements" not in mt else f.element_grid(mt["elements"], f"{mpath}.elements"),
+        mesh=None if "mesh" not in mt else f.string(mt["mesh"], f"{mpath}.mesh"),
+        symmetric=_symmetric(mt, mpath))
+    second = t.get("second_moment_of_area")
+    if "height" in t:
+        height = f.length(t["height"], f"{path}.height")
+    elif second is not None:      # the rectangle of this area and second moment: I = A h²/12
+        height = math.sqrt(12.0 * f.second_moment(second, f"{path}.second_moment_of_area") / area)
+    else:
+        raise SceneError(f"{path}.height", 'theory = "plane-stress" needs the in-plane depth h (m); '
+                         "the thickness is area / height")
+    if height > length:
+        raise SceneError(f"{path}.height", f"{height:g} m is above the length {length:g} m: the body's "
+                         "x axis is its long side")
+    width = None
+    if "contact_width" in t:
+        width = f.number(t["contact_width"], f"{path}.contact_width", nonnegative=True)
+        if width > length:
+            raise SceneError(f"{path}.contact_width", f"{width:g} m is above the length {length:g} m")
+    _check_held_motion(motion, path)
+    return FlexibleBody(
+        name=name, length=length, area=area, density=density, youngs_modulus=youngs,
+        second_moment_of_area=None if second is None else f.second_moment(second, f"{path}.second_moment_of_area"),
+        modes=spec, axial_modes=None, theory="plane-stress", height=height, contact_width=width,
+        **motion)
+
+
+def _available(theory, path) -> str:
+    """`theory`: a known name with a builder in this build (`fem_impact.theories`)."""
+    theory = f.choice(theory, f"{path}.theory", KNOWN_THEORIES)
     if not theory_available(theory):
         raise SceneError(f"{path}.theory", f"{theory!r} is not available in this build; use one "
                          f"of {', '.join(repr(k) for k in BUILDERS)}")
+    return theory
+
+
+def _theory(t, path, modes) -> str:
+    """`theory`: known, available in this build, and one the mode family can take."""
+    implied = default_theory(modes.family)
+    theory = _available(t.get("theory", implied), path)
     beam = implied != "bar"
     if theory in ("euler-bernoulli", "timoshenko") and not beam:
         raise SceneError(f"{path}.theory", f"{theory!r} needs beam modes (modes.family "
@@ -271,8 +348,11 @@ def _contact(name: str, t: dict, bodies: dict) -> Contact:
         body = bodies[flexible[0]]
         if "position" not in t:
             raise SceneError(f"{path}.position", f"give the material coordinate on {body.name!r} (m)")
-        position = f.number(t["position"], f"{path}.position")
-        if not 0.0 <= position <= body.length:
+        if body.theory == "plane-stress" and isinstance(t["position"], list):
+            position = f.vector2(t["position"], f"{path}.position")     # a point of the mesh boundary
+        else:
+            position = f.number(t["position"], f"{path}.position")
+        if not 0.0 <= (position[0] if isinstance(position, tuple) else position) <= body.length:
             raise SceneError(f"{path}.position", f"{position} m is off the body: it must lie in "
                              f"[0, {body.length}] along {body.name!r}")
     elif "position" in t:

@@ -33,6 +33,7 @@ import numpy as np
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.diagnostics import modal_rows
+from fem_impact.plane_stress import PlaneStressModel
 from fem_impact.validity import indentation_warnings, target_restitution_warnings
 
 PERIODS_PER_CONTACT = 4.0
@@ -86,6 +87,9 @@ def modes_needed(system, contact_time):
     out = {}
     for model in system.models:
         if not isinstance(model, FlexibleModel):
+            continue
+        if isinstance(model, PlaneStressModel):
+            out[model.name] = model.modes_for_frequency(target)
             continue
         have, need = 0, 0
         start = 0

@@ -1,17 +1,17 @@
-"""The modal kernel against SciPy's DOP853 and a hand-written model: error in e and CPU time.
+"""fem-impact beside its peers, in one run: the targets of issue 16, measured.
 
-    python benchmarks/kernel_speed.py [--quick] [--repeats 3] [--scenes ...] [--json FILE]
+    python benchmarks/kernel_speed.py [--quick] [--interpreted] [--repeats 3]
+                                      [--scenes ...] [--json FILE]
 
-Prints, in one run (BLAS pinned to one thread, CPU times best of alternating repeats):
-
-1. per built-in scene at 30 modes: |e − e_ref| (e_ref: DOP853 at rtol 1e-12) and CPU time of
-   the default (modal-collocation, interpreted and compiled) against DOP853 at rtol 1e-9,
-   as ratios measured in the same run; for axial-free also against `axial_by_hand.py`;
-2. the fastest kernel setting with |e − e_ref| ≤ 1e-6 (the issue's accuracy target);
-3. time against mode count (axial-free 30…1000, transverse-free 30…200), fitted exponent;
-4. the kernel's compile time (cold, in a fresh cache) and its load time (warm);
-5. accuracy against cost: |e − e_ref| and CPU time over a range of tolerances for both
-   methods and two mode counts (the points of the report's Pareto figure).
+Prints (docs/benchmarks.md): a header (time, load average, numba, BLAS pinned to one thread
+with threadpoolctl, Exudyn's version); the process costs (cold compile in an empty cache,
+warm load, `fem-impact run axial-free` as a whole process against `python -c "import
+numpy"`); per call, warm, the default `simulate(scene)` against the interpreted path, DOP853
+rtol 1e-9, the hand-written `solve_ivp` model (axial_by_hand.py) and Exudyn
+(axial_exudyn.py) at their best settings within 1e-6 of e_ref; time against mode count;
+error and steps for each rtol of each scene (e_ref: DOP853 rtol 1e-12); last, every target
+as a ratio with PASS or MISS. CPU time (time.process_time) and wall time, best of
+alternating repeats (cost.alternating), ratios only between figures of this run.
 """
 
 from __future__ import annotations
@@ -19,142 +19,308 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import subprocess
+import platform
 import sys
 import tempfile
 import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+import axial_exudyn  # noqa: E402
 from axial_by_hand import axial_impact  # noqa: E402
 
+import fem_impact  # noqa: E402
+from fem_impact.atomic import atomic_path, check_output_file  # noqa: E402
 from fem_impact.compare.convergence import cost  # noqa: E402
 from fem_impact.kernel import jit  # noqa: E402
 
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
+TOLERANCE = 1e-6                        # |e − e_ref| the peers' best settings must meet
+RTOLS = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
+HAND_RTOLS = (1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+# (scene, modes of the target, modes under --quick, target ratio time(n)/time(30))
+SCALING = (("axial-free", 1000, 100, 40), ("transverse-free", 200, 60, 20),
+           ("transverse-rigid", 300, 60, 10))
 
 
-def hand_time(repeats, modes=30, rtol=1e-10):
-    best = float("inf")
-    for _ in range(repeats):
-        c = time.process_time()
-        e, _ = axial_impact(modes, rtol)
-        best = min(best, time.process_time() - c)
-    return e, best
-
-
-def scene_rows(scene, repeats, compiled):
-    ref = cost.run_once(scene, cost.method_settings("DOP853", 1e-12))[0].e
-    dop = cost.timed(scene, cost.method_settings("DOP853", 1e-9), repeats)
-    rows = [("DOP853 rtol 1e-9", dop)]
-    for rtol in (1e-6, 1e-4):
-        rows.append((f"modal rtol {rtol:g} interpreted",
-                     cost.timed(scene, cost.method_settings(cost.MODAL, rtol, jit=False), repeats)))
-        if compiled:
-            rows.append((f"modal rtol {rtol:g} compiled",
-                         cost.timed(scene, cost.method_settings(cost.MODAL, rtol, jit=True), repeats)))
-    print(f"\n{scene}, 30 modes: e_ref = {ref:.10f} (DOP853 rtol 1e-12)")
-    print(f"{'setting':<34} {'|e - e_ref|':>11} {'steps':>6} {'CPU ms':>9} {'DOP853/this':>11}")
-    out = []
-    for label, t in rows:
-        ratio = dop.cpu / t.cpu
-        print(f"{label:<34} {abs(t.result.e - ref):>11.2e} {t.result.solver['steps']:>6d} "
-              f"{t.cpu * 1e3:>9.3f} {ratio:>11.1f}")
-        out.append({"setting": label, "error": abs(t.result.e - ref), "cpu_s": t.cpu, "speedup": ratio})
-    if scene == "axial-free":
-        e_hand, t_hand = hand_time(repeats)
-        print(f"{'hand-written solve_ivp, rtol 1e-10':<34} {abs(e_hand - ref):>11.2e} {'':>6} "
-              f"{t_hand * 1e3:>9.3f} {dop.cpu / t_hand:>11.1f}")
-        best = min((r for r in out if r["error"] <= 1e-6), key=lambda r: r["cpu_s"])
-        print(f"fastest kernel within 1e-6: {best['setting']}: {t_hand / best['cpu_s']:.1f}x the "
-              f"hand-written model, {best['speedup']:.0f}x DOP853 rtol 1e-9")
-        out.append({"setting": "hand", "error": abs(e_hand - ref), "cpu_s": t_hand})
+def header(args) -> dict:
+    from threadpoolctl import threadpool_info
+    blas = ", ".join(f"{i['internal_api']} {i.get('version')}" for i in threadpool_info()
+                     if i["user_api"] == "blas") or "none found"
+    exudyn = "not installed: skipped (pip install fem-impact[bench])"
+    if axial_exudyn.available():
+        import exudyn
+        exudyn = exudyn.__version__
+    out = {"date_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()), "host": platform.node(),
+           "cpus": os.cpu_count(), "load_average": list(os.getloadavg()),
+           "python": platform.python_version(), "numba": jit.numba_available(),
+           "default_call": "interpreted (--interpreted)" if args.interpreted else
+           "solver.jit=\"auto\" (compiled linear core)" if jit.numba_available() else
+           "interpreted (numba not installed)",
+           "blas": f"{blas}, pinned to 1 thread with threadpoolctl while timing", "exudyn": exudyn,
+           "repeats": args.repeats, "quick": args.quick}
+    print(f"fem-impact benchmark {out['date_utc']} UTC on {out['host']} ({out['cpus']} CPUs), "
+          f"load average {' '.join(f'{x:.2f}' for x in out['load_average'])}")
+    print(f"python {out['python']}; default call: {out['default_call']}; BLAS: {out['blas']}; "
+          f"Exudyn: {exudyn}; CPU times best of {args.repeats} alternating repeats")
     return out
 
 
-def build_time(scene, modes, repeats):
-    """CPU s of building the scene's system and its modal form (part of the run's time)."""
-    import fem_impact
-    from fem_impact.kernel.form import build_form
-    from fem_impact.simulation import time_scales
-    from fem_impact.system import build_system
-    loaded = fem_impact.load_scene(scene, [f"bodies.{cost.FLEXIBLE[scene]}.modes.count={modes}"])
-    best = float("inf")
-    for _ in range(repeats):
-        c = time.process_time()
-        system = build_system(loaded)
-        build_form(system, *time_scales(system))
-        best = min(best, time.process_time() - c)
-    return best
+def default_overrides(args):
+    return ["solver.jit=false"] if args.interpreted else []
 
 
-def scaling(scene, counts, repeats, compiled):
-    print(f"\n{scene}: CPU time against modes (modal rtol 1e-6, {'compiled' if compiled else 'interpreted'})")
-    print(f"{'modes':>6} {'e':>14} {'steps':>6} {'CPU ms':>9} {'build ms':>9}")
-    times = []
-    for n in counts:
-        t = cost.timed(scene, cost.method_settings(cost.MODAL, 1e-6, n, scene, compiled), repeats)
-        times.append(t.cpu)
-        print(f"{n:>6d} {t.result.e:>14.10f} {t.result.solver['steps']:>6d} {t.cpu * 1e3:>9.2f} "
-              f"{build_time(scene, n, repeats) * 1e3:>9.2f}")
-    slope = cost.fitted_exponent(counts, times)
-    print(f"fitted exponent {slope:.2f}; time({counts[-1]}) / time({counts[0]}) = {times[-1] / times[0]:.1f}")
-    return {"counts": list(counts), "cpu_s": times, "exponent": slope}
+def fem_call(scene, overrides):
+    """A zero-argument call of load + simulate, returning (e, steps)."""
+    def call():
+        result = fem_impact.simulate(fem_impact.load_scene(scene, list(overrides)))
+        return result.e, result.solver["steps"]
+    return call
 
 
-def pareto_table(scene, counts, repeats, compiled):
-    rtols = (1e-3, 1e-4, 1e-5, 1e-6, 1e-8)
-    data = cost.pareto(scene, counts, rtols, (cost.MODAL, "DOP853"), repeats=repeats,
-                       jit=compiled)
-    print(f"\n{scene}: accuracy against cost (e_ref: DOP853 rtol 1e-12, same mode count)")
-    print(f"{'method':<18} {'modes':>5} {'rtol':>7} {'|e - e_ref|':>11} {'CPU ms':>9}")
-    for (method, n), rows in data.items():
-        for rtol, cpu, err, _ in rows:
-            print(f"{method:<18} {n:>5d} {rtol:>7.0e} {err:>11.2e} {cpu * 1e3:>9.2f}")
-    return {f"{m}/{n}": rows for (m, n), rows in data.items()}
+def reference(scene, modes=None):
+    return cost.run_once(scene, cost.method_settings("DOP853", 1e-12, modes, scene if modes else None))[0].e
 
 
-def compile_times():
-    """(cold s, warm s) CPU of compiling the kernel into an empty cache and loading it."""
-    code = ("import time; c = time.process_time(); import fem_impact; from fem_impact.kernel import jit;"
-            "jit.enable(); fem_impact.simulate(fem_impact.load_scene('axial-free', ['solver.jit=true']));"
-            "print(time.process_time() - c)")
+# --- process costs -------------------------------------------------------------------------
+
+def process_costs(args, repeats) -> dict:
+    """Cold compile, warm load and whole process, each the CPU of a fresh child process."""
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
+    # the load alone, measured inside the child after an interpreted run has imported the
+    # rest: numba's import, the cache load and a 2-mode compiled run
+    load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.kernel import jit; "
+            "fem_impact.simulate(fem_impact.load_scene('axial-free', ['bodies.rod.modes.count=2', "
+            "'solver.jit=false'])); c = time.process_time(); import numba; i = time.process_time() - c; "
+            "jit.warm_up(); print(time.process_time() - c, i)"]
+    whole = [sys.executable, "-m", "fem_impact", "run", "axial-free"] + (
+        ["--set", "solver.jit=false"] if args.interpreted else [])
+    numpy = [sys.executable, "-c", "import numpy"]
+    imports = [sys.executable, "-c", "import fem_impact.simulation"]
+    out = {}
     with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, XDG_CACHE_HOME=cache)
-        cold = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                                    text=True, check=True).stdout)
-        warm = float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
-                                    text=True, check=True).stdout)
-    return cold, warm
+        env["XDG_CACHE_HOME"] = cache
+        if not args.quick and not args.interpreted and jit.numba_available():
+            out["cold_compile_cpu_s"], out["cold_compile_wall_s"] = cost.child_cost(run, env)
+            print(f"cold compile (empty cache, {' '.join(run[1:])!r}): "
+                  f"{out['cold_compile_cpu_s']:.1f} s CPU, {out['cold_compile_wall_s']:.1f} s wall")
+        else:
+            env.pop("XDG_CACHE_HOME")      # the user's own cache: warm, or compiled here once
+            print("cold compile: not measured (--quick or --interpreted, or numba missing)")
+        if jit.numba_available() and not args.interpreted:
+            cost.child_cost(run, env)                       # warm the cache if it is not
+            rows = [(cost.child_cost(run, env), _child_seconds(load, env)) for _ in range(repeats)]
+            out["warm_process_cpu_s"] = min(r[0][0] for r in rows)
+            out["warm_load_cpu_s"] = min(r[1][0] for r in rows)
+            out["numba_import_cpu_s"] = min(r[1][1] for r in rows)
+            print(f"warm load (numba import + cache load + a 2-mode run, inside a fresh process): "
+                  f"{out['warm_load_cpu_s']:.3f} s CPU, of which numba's import "
+                  f"{out['numba_import_cpu_s']:.3f} s; the whole warm process "
+                  f"{out['warm_process_cpu_s']:.2f} s CPU")
+        rounds = [[cost.child_cost(argv, env) for argv in (numpy, imports, whole)] for _ in range(repeats)]
+    out["numpy_import_cpu_s"], out["fem_impact_import_cpu_s"], out["whole_process_cpu_s"] = (
+        min(r[i][0] for r in rounds) for i in range(3))
+    out["whole_process_wall_s"] = min(r[2][1] for r in rounds)
+    print(f"whole process `{' '.join(whole[1:])}`: {out['whole_process_cpu_s']:.2f} s CPU "
+          f"({out['whole_process_wall_s']:.2f} s wall); `python -c \"import numpy\"`: "
+          f"{out['numpy_import_cpu_s']:.3f} s CPU; `python -c \"import fem_impact.simulation\"`: "
+          f"{out['fem_impact_import_cpu_s']:.3f} s CPU")
+    return out
+
+
+def _child_seconds(argv, env) -> list:
+    """The numbers a child process prints (its own CPU measurements)."""
+    import subprocess
+    out = subprocess.run(argv, env=env, capture_output=True, text=True, check=True).stdout
+    return [float(x) for x in out.split()]
+
+
+# --- per call -----------------------------------------------------------------------------
+
+def hand_best(e_ref, repeats):
+    """The hand model's loosest rtol within TOLERANCE (and every tighter one too)."""
+    rows = [(r, *axial_impact(30, r)) for r in HAND_RTOLS]
+    trusted = [r for i, (r, e, _) in enumerate(rows) if all(abs(q[1] - e_ref) <= TOLERANCE for q in rows[i:])]
+    return (trusted[0] if trusted else HAND_RTOLS[-1]), rows
+
+
+def exudyn_candidates(e_ref, out):
+    """Calls of Exudyn's best setting (build + solve, and solve only), or {} if missing."""
+    if not axial_exudyn.available():
+        out["exudyn"] = {"available": False, "why": "exudyn is not installed"}
+        print("Exudyn: not installed, skipped (pip install fem-impact[bench])")
+        return {}
+    rows, best = axial_exudyn.best_setting(e_ref, 30, TOLERANCE)
+    out["exudyn"] = {"available": True, "settings": rows, "best": best}
+    print(f"Exudyn settings tried (build + solve, e_ref {e_ref:.10f}):")
+    for r in rows:
+        print(f"  {r['solver']:<7} step {r['step_s']:.0e} rtol {r['rtol'] or 0:<6.0e} "
+              f"|e - e_ref| {r['error']:.2e} {r['steps']:>5d} steps {r['cpu_s'] * 1e3:8.3f} ms")
+    if best is None:
+        print("Exudyn: no setting tried is within the tolerance")
+        return {}
+    label = f"Exudyn {best['solver']} step {best['step_s']:.0e}" + (
+        f" rtol {best['rtol']:.0e}" if best["rtol"] else "")
+    setting = (best["solver"], best["step_s"], best["rtol"])
+    mbs = axial_exudyn.build(30, **axial_exudyn.SCENE)       # kept alive for the solve-only calls
+    return {f"{label}, build + solve": lambda: axial_exudyn.coefficient(30, *setting),
+            f"{label}, solve only": lambda: axial_exudyn.solve(mbs[1], *setting)}
+
+
+def per_call(scene, args, data) -> dict:
+    e_ref = reference(scene)
+    calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
+    if scene.startswith("axial"):
+        calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
+    calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
+    if scene == "axial-free":
+        rtol, rows = hand_best(e_ref, args.repeats)
+        data["hand"] = {"rtols": [{"rtol": r, "e": e, "error": abs(e - e_ref), "evaluations": n}
+                                  for r, e, n in rows], "best_rtol": rtol}
+        calls[f"hand-written solve_ivp, rtol {rtol:.0e}"] = lambda: axial_impact(30, rtol)
+        calls.update(exudyn_candidates(e_ref, data))
+    for call in calls.values():                 # warm: imports, caches, the compiled core loaded
+        call()
+    timings = cost.alternating(calls, args.repeats)
+    base = timings["default simulate(scene)"].cpu
+    print(f"\n{scene}, 30 modes, warm: e_ref = {e_ref:.10f} (DOP853 rtol 1e-12)")
+    print(f"{'candidate':<44} {'|e - e_ref|':>11} {'steps':>6} {'CPU ms':>9} {'wall ms':>9} {'this/default':>12}")
+    rows = []
+    for name, t in timings.items():
+        e, steps = t.result
+        rows.append({"name": name, "e": float(e), "error": float(abs(e - e_ref)), "steps": int(steps),
+                     "cpu_s": t.cpu, "wall_s": t.wall, "ratio_to_default": t.cpu / base})
+        print(f"{name:<44} {rows[-1]['error']:>11.2e} {steps:>6d} {t.cpu * 1e3:>9.3f} "
+              f"{t.wall * 1e3:>9.3f} {t.cpu / base:>12.1f}")
+    if scene == "axial-free":
+        print("(hand model: steps column is its right-hand-side evaluations)")
+    return {"e_ref": e_ref, "candidates": rows}
+
+
+# --- scaling and accuracy ------------------------------------------------------------------
+
+def scaling(args) -> dict:
+    out = {}
+    print("\ntime against mode count (default call, warm, alternating with 30 modes)")
+    for scene, target_modes, quick_modes, limit in SCALING:
+        if scene not in args.scenes:
+            continue
+        n = quick_modes if args.quick else target_modes
+        key = f"bodies.{cost.FLEXIBLE[scene]}.modes.count"
+        calls = {m: fem_call(scene, default_overrides(args) + [f"{key}={m}"]) for m in (30, n)}
+        calls[30]()                                   # warm
+        slow = scene.startswith("transverse") and not args.quick    # seconds to minutes a run
+        t = cost.alternating(calls, 1 if slow else args.repeats)
+        ratio = t[n].cpu / t[30].cpu
+        out[scene] = {"modes": [30, n], "cpu_s": [t[30].cpu, t[n].cpu], "steps": [t[30].result[1], t[n].result[1]],
+                      "ratio": ratio, "target_modes": target_modes, "limit": limit}
+        print(f"{scene:<17} time({n})/time(30) = {t[n].cpu:.3f} s / {t[30].cpu:.4f} s = {ratio:.1f} "
+              f"(steps {t[30].result[1]} -> {t[n].result[1]})")
+    return out
+
+
+def accuracy(scene, args) -> dict:
+    """Error and steps for each rtol, kernel and DOP853, against DOP853 rtol 1e-12."""
+    e_ref = reference(scene)
+    rtols = (1e-8, 1e-6, 1e-4) if args.quick else RTOLS
+    rows = []
+    for method in (cost.MODAL, "DOP853"):
+        for rtol in rtols:
+            overrides = cost.method_settings(method, rtol) + (default_overrides(args) if method == cost.MODAL else [])
+            t = cost.timed(scene, overrides, 1 if args.quick else args.repeats)
+            rows.append({"method": method, "rtol": rtol, "e": t.result.e, "error": abs(t.result.e - e_ref),
+                         "steps": t.result.solver["steps"], "cpu_s": t.cpu, "wall_s": t.wall})
+    print(f"\n{scene}: error and steps per rtol (e_ref {e_ref:.10f}, DOP853 rtol 1e-12)")
+    print(f"{'method':<18} {'rtol':>6} {'|e - e_ref|':>11} {'error/rtol':>10} {'steps':>6} {'CPU ms':>9}")
+    for r in rows:
+        print(f"{r['method']:<18} {r['rtol']:>6.0e} {r['error']:>11.2e} {r['error'] / r['rtol']:>10.1e} "
+              f"{r['steps']:>6d} {r['cpu_s'] * 1e3:>9.2f}")
+    return {"e_ref": e_ref, "rows": rows}
+
+
+# --- targets ------------------------------------------------------------------------------
+
+def targets(data) -> list:
+    """Every target of issue 16 that this benchmark measures: (what, measured, limit, pass)."""
+    out = []
+
+    def check(name, measured, limit, at_least):
+        ok = None if measured is None else (measured >= limit if at_least else measured <= limit)
+        out.append({"target": name, "measured": measured, "limit": limit,
+                    "at_least": at_least, "pass": ok})
+
+    def speedup(scene, prefix):
+        rows = data["per_call"].get(scene, {}).get("candidates", [])
+        row = next((r for r in rows if r["name"].startswith(prefix)), None)
+        return None if row is None else row["ratio_to_default"]
+
+    for scene in ("axial-free", "axial-rigid"):
+        check(f"{scene}: Exudyn best (build + solve) / default", speedup(scene, "Exudyn") if
+              scene == "axial-free" else None, 3, True)
+        check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 100, True)
+        check(f"{scene}: hand-written model / default", speedup(scene, "hand") if
+              scene == "axial-free" else None, 5, True)
+    for scene in ("transverse-free", "transverse-rigid"):
+        check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 30, True)
+    for scene, target_modes, _, limit in SCALING:
+        row = data["scaling"].get(scene)
+        measured = row["ratio"] if row and row["modes"][1] == target_modes else None
+        check(f"{scene}: time({target_modes})/time(30)", measured, limit, False)
+    proc = data["process"]
+    check("cold compile, s CPU", proc.get("cold_compile_cpu_s"), 30, False)
+    check("warm load, s CPU", proc.get("warm_load_cpu_s"), 0.3, False)
+    run = next((r["cpu_s"] for r in data["per_call"].get("axial-free", {}).get("candidates", [])
+                if r["name"].startswith("default")), None)
+    whole = proc.get("whole_process_cpu_s")
+    check("`fem-impact run axial-free` / (import numpy + the run)", None if run is None or whole is None
+          else whole / (proc["numpy_import_cpu_s"] + run), 2, False)
+    return out
+
+
+def print_targets(rows):
+    print("\ntargets (issue 16; ratios of CPU times measured in this run)")
+    for r in rows:
+        verdict = "not measured" if r["pass"] is None else "PASS" if r["pass"] else "MISS"
+        sign = ">=" if r["at_least"] else "<="
+        shown = "-" if r["measured"] is None else f"{r['measured']:.3g}"
+        print(f"  {verdict:<12} {r['target']:<58} {shown:>8} (target {sign} {r['limit']:g})")
+    print("  not measured here: the 10^5-point sweep and the full report "
+          "(benchmarks/sweep_throughput.py, `report --jobs 2 --fresh`); axial-rigid against "
+          "the hand-written and Exudyn models (both model the free rod only)")
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--scenes", nargs="*", default=list(SCENES))
-    parser.add_argument("--quick", action="store_true", help="fewer settings (a smoke run)")
+    parser.add_argument("--quick", action="store_true",
+                        help="fewer settings and smaller mode counts, no cold compile (a smoke run)")
+    parser.add_argument("--interpreted", action="store_true",
+                        help="the default call with solver.jit=false (where compiling is unwanted)")
+    parser.add_argument("--no-process", action="store_true", help="skip the process costs")
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--json", help="also write the figures as JSON")
+    parser.add_argument("--json", help="also write every figure as JSON (docs/benchmarks.md)")
     args = parser.parse_args(argv)
-    compiled = jit.numba_available() and not args.quick
-    if compiled:
-        cold, warm = compile_times()
-        print(f"kernel compile (cold, fresh cache): {cold:.1f} s CPU; load (warm, cached): {warm:.2f} s "
-              "CPU for the whole process (imports included)")
-        jit.enable()
-    data = {"compiled": compiled}
-    with cost.pinned_blas():
-        data["scenes"] = {s: scene_rows(s, args.repeats, compiled) for s in args.scenes}
-        axial = (30, 100) if args.quick else (30, 100, 300, 1000)
-        pendulum = (30, 60) if args.quick else (30, 60, 100, 200)
-        data["scaling"] = {"axial-free": scaling("axial-free", axial, args.repeats, compiled),
-                           "transverse-free": scaling("transverse-free", pendulum, args.repeats, compiled)}
-        counts = (30,) if args.quick else (30, 100)
-        data["pareto"] = {s: pareto_table(s, counts, 1 if args.quick else args.repeats, compiled)
-                          for s in ("axial-free", "transverse-free")}
     if args.json:
-        Path(args.json).write_text(json.dumps(data, indent=1))
+        check_output_file(args.json, "--json")
+    start = time.perf_counter()
+    data = {"header": header(args)}
+    data["process"] = {} if args.no_process else process_costs(args, args.repeats)
+    with cost.pinned_blas():
+        data["per_call"] = {s: per_call(s, args, data) for s in args.scenes if s != "free-beam"}
+        data["scaling"] = scaling(args)
+        data["accuracy"] = {s: accuracy(s, args) for s in args.scenes}
+    data["targets"] = targets(data)
+    print_targets(data["targets"])
+    data["wall_time_s"] = time.perf_counter() - start
+    print(f"\nbenchmark wall time {data['wall_time_s']:.0f} s; load average now "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    if args.json:
+        with atomic_path(args.json) as tmp:
+            Path(tmp).write_text(json.dumps(data, indent=1, default=float))
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
 """What accuracy costs: CPU time of runs, measured fairly, against their error in e.
 
-Times are CPU seconds (`time.process_time`) and wall seconds, best of `repeats` runs, each
-setting timed alternately with a baseline in the same process so that a machine that slows
-down or speeds up scales both sides of a ratio alike. BLAS runs on one thread while timing
+Times are CPU seconds (`time.process_time`) and wall seconds, best of `repeats` runs, the
+candidates of a comparison timed in turn (`alternating`) in the same process so that a
+machine that slows down or speeds up scales both sides of a ratio alike; `child_cost` gives
+the CPU of a whole child process. BLAS runs on one thread while timing
 (`pinned_blas`): OpenBLAS threads only add overhead to these small dense problems.
 
 `pareto(scene, ...)` gives, per method and mode count, points (CPU time, |e − e_ref|) over a
@@ -51,25 +52,53 @@ def run_once(scene: str, overrides) -> tuple:
 
 
 def timed(scene, overrides, repeats=3, min_time=0.05) -> Timing:
-    """Best of `repeats` timings, each repeating the run until it lasts `min_time`."""
+    """Best of `repeats` timings of load + simulate, each repeating the run until it lasts
+    `min_time`."""
+    return timed_call(lambda: run_once(scene, overrides)[0], repeats, min_time)
+
+
+def timed_call(call, repeats=3, min_time=0.05) -> Timing:
+    """Best of `repeats` timings of `call()` (no arguments; its last return value is kept),
+    each repeating the call until it lasts `min_time` s of CPU."""
     result, best_cpu, best_wall = None, np.inf, np.inf
     for _ in range(repeats):
         count, cpu, wall = 0, 0.0, 0.0
         while cpu < min_time or count == 0:
-            result, c, w = run_once(scene, overrides)
-            count, cpu, wall = count + 1, cpu + c, wall + w
+            c, w = time.process_time(), time.perf_counter()
+            result = call()
+            count, cpu, wall = count + 1, cpu + time.process_time() - c, wall + time.perf_counter() - w
         best_cpu, best_wall = min(best_cpu, cpu / count), min(best_wall, wall / count)
     return Timing(result, best_cpu, best_wall)
 
 
+def alternating(calls: dict, repeats=3, min_time=0.05) -> dict:
+    """{name: Timing} of each `calls[name]()`, timed in turn and the round repeated
+    `repeats` times (best of each): a machine that slows down or speeds up during the run
+    scales every candidate alike, so their ratios hold."""
+    rounds = [{name: timed_call(call, 1, min_time) for name, call in calls.items()}
+              for _ in range(repeats)]
+    return {name: Timing(rounds[-1][name].result, min(r[name].cpu for r in rounds),
+                         min(r[name].wall for r in rounds)) for name in calls}
+
+
 def paired(scene, overrides, baseline, repeats=3, min_time=0.05):
     """(timing of `overrides`, timing of `baseline`), measured alternately."""
-    runs, bases = [], []
-    for _ in range(repeats):
-        bases.append(timed(scene, baseline, 1, min_time))
-        runs.append(timed(scene, overrides, 1, min_time))
-    best = lambda ts: Timing(ts[-1].result, min(t.cpu for t in ts), min(t.wall for t in ts))
-    return best(runs), best(bases)
+    out = alternating({"base": lambda: run_once(scene, baseline)[0],
+                       "run": lambda: run_once(scene, overrides)[0]}, repeats, min_time)
+    return out["run"], out["base"]
+
+
+def child_cost(argv, env=None) -> tuple:
+    """(CPU s, wall s) of running `argv` as a child process to its end (user + system CPU
+    of the child, from getrusage(RUSAGE_CHILDREN)); raises if it fails."""
+    import resource
+    import subprocess
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall = time.perf_counter()
+    subprocess.run(argv, env=env, check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - wall
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime, wall
 
 
 def method_settings(method, rtol, modes=None, scene=None, jit=None):

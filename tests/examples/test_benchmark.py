@@ -1,5 +1,8 @@
-"""The kernel speed benchmark runs end to end (it prints figures; nothing is timed here)."""
+"""The benchmark beside the peers runs end to end and reports every figure; its peer models
+are the same physics as fem-impact (nothing is timed here: speed is never asserted)."""
 
+import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -8,24 +11,61 @@ import pytest
 
 pytestmark = pytest.mark.example
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+SECTIONS = {"header", "process", "per_call", "scaling", "accuracy", "targets", "wall_time_s"}
+TARGETS = 14          # issue 16's targets that the benchmark measures (sweep and report apart)
 
 
-@pytest.mark.timeout(600)
-def test_kernel_benchmark_prints_its_tables():
+@pytest.mark.timeout(240)
+def test_benchmark_quickest_run_reports_every_figure(tmp_path):
+    """--quick --interpreted: no compile at all (no cold compile, the default call
+    interpreted), one repeat, axial-free only; Exudyn in when installed."""
+    out_json = tmp_path / "bench.json"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
     out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "kernel_speed.py"), "--quick",
-                          "--repeats", "1", "--scenes", "axial-free"],
-                         capture_output=True, text=True, timeout=580)
+                          "--interpreted", "--repeats", "1", "--scenes", "axial-free",
+                          "--json", str(out_json)], capture_output=True, text=True, timeout=230, env=env)
     assert out.returncode == 0, out.stderr
-    assert "DOP853 rtol 1e-9" in out.stdout and "hand-written solve_ivp" in out.stdout
-    assert "fitted exponent" in out.stdout and "accuracy against cost" in out.stdout
+    text = out.stdout
+    assert "load average" in text and "pinned to 1 thread with threadpoolctl" in text
+    assert "DOP853 rtol 1e-9" in text and "hand-written solve_ivp" in text
+    assert "error and steps per rtol" in text and "time(100)/time(30)" in text
+    data = json.loads(out_json.read_text())
+    assert SECTIONS <= set(data)
+    assert len(data["targets"]) == TARGETS
+    assert all(t["pass"] in (True, False, None) for t in data["targets"])
+    names = [c["name"] for c in data["per_call"]["axial-free"]["candidates"]]
+    assert names[0] == "default simulate(scene)" and any(n.startswith("hand-written") for n in names)
+    peers_within = [c for c in data["per_call"]["axial-free"]["candidates"] if c["name"] != "DOP853 rtol 1e-9"]
+    assert all(c["error"] <= 1e-6 for c in peers_within)       # every peer at its best setting within 1e-6
+    rows = data["accuracy"]["axial-free"]["rows"]
+    assert {(r["method"], r["rtol"]) for r in rows} >= {("modal-collocation", 1e-6), ("DOP853", 1e-8)}
+    assert all(r["steps"] > 0 and r["error"] >= 0 for r in rows)
+    assert data["process"]["whole_process_cpu_s"] > 0 and "cold_compile_cpu_s" not in data["process"]
+    if data["header"]["exudyn"][0].isdigit():
+        assert any(n.startswith("Exudyn") for n in names)
+    else:
+        assert "Exudyn: not installed, skipped" in text
 
 
 def test_hand_written_model_agrees_with_the_kernel():
     """The reference model of benchmarks/axial_by_hand.py is the same physics: its e agrees
     with fem-impact's to its own integration error (DOP853 rtol 1e-10, event location on
     the step interpolant; measured 2.5e-9): bound 1e-7."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
     from axial_by_hand import axial_impact
     import fem_impact
     e, _ = axial_impact(30, 1e-10)
+    assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene("axial-free")).e, abs=1e-7)
+
+
+def test_exudyn_model_agrees_with_the_kernel():
+    """The Exudyn model of benchmarks/axial_exudyn.py is the same physics: at RK44 with
+    steps of 1e-6 s its e agrees with fem-impact's default (itself 1.8e-9 from DOP853 rtol
+    1e-12) to the fixed step's error (measured 2.4e-9): bound 1e-7."""
+    pytest.importorskip("exudyn")
+    import axial_exudyn
+    import fem_impact
+    e, steps = axial_exudyn.coefficient(30, "RK44", 1e-6)
+    assert steps == round(axial_exudyn.END_TIME / 1e-6)
     assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene("axial-free")).e, abs=1e-7)

@@ -33,7 +33,10 @@ END_TIME = 3e-4           # s: after separation (1.9e-4 s), before the reflected
 
 def available() -> bool:
     import importlib.util
-    return importlib.util.find_spec("exudyn") is not None
+    try:
+        return importlib.util.find_spec("exudyn") is not None
+    except ValueError:                      # sys.modules["exudyn"] is None: blocked
+        return False
 
 
 def build(modes=30, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4, youngs=98e9,

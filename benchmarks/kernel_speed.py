@@ -158,7 +158,8 @@ def exudyn_candidates(e_ref, out):
     out["exudyn"] = {"available": True, "settings": rows, "best": best}
     print(f"Exudyn settings tried (build + solve, e_ref {e_ref:.10f}):")
     for r in rows:
-        print(f"  {r['solver']:<7} step {r['step_s']:.0e} rtol {r['rtol'] or 0:<6.0e} "
+        control = f"rtol {r['rtol']:.0e}" if r["rtol"] else "fixed step"
+        print(f"  {r['solver']:<7} step {r['step_s']:.0e} {control:<10} "
               f"|e - e_ref| {r['error']:.2e} {r['steps']:>5d} steps {r['cpu_s'] * 1e3:8.3f} ms")
     if best is None:
         print("Exudyn: no setting tried is within the tolerance")
@@ -188,7 +189,7 @@ def per_call(scene, args, data) -> dict:
     timings = cost.alternating(calls, args.repeats)
     base = timings["default simulate(scene)"].cpu
     print(f"\n{scene}, 30 modes, warm: e_ref = {e_ref:.10f} (DOP853 rtol 1e-12)")
-    print(f"{'candidate':<44} {'|e - e_ref|':>11} {'steps':>6} {'CPU ms':>9} {'wall ms':>9} {'this/default':>12}")
+    print(f"{'candidate':<44} {'|e - e_ref|':>11} {'steps':>6} {'CPU ms':>9} {'wall ms':>9} {'CPU/default':>12}")
     rows = []
     for name, t in timings.items():
         e, steps = t.result
@@ -281,8 +282,10 @@ def targets(data) -> list:
     return out
 
 
-def print_targets(rows):
+def print_targets(rows, header):
     print("\ntargets (issue 16; ratios of CPU times measured in this run)")
+    if not header["default_call"].startswith("solver.jit"):
+        print(f"  (the default call ran {header['default_call']}: the targets are for the compiled one)")
     for r in rows:
         verdict = "not measured" if r["pass"] is None else "PASS" if r["pass"] else "MISS"
         sign = ">=" if r["at_least"] else "<="
@@ -314,7 +317,7 @@ def main(argv=None):
         data["scaling"] = scaling(args)
         data["accuracy"] = {s: accuracy(s, args) for s in args.scenes}
     data["targets"] = targets(data)
-    print_targets(data["targets"])
+    print_targets(data["targets"], data["header"])
     data["wall_time_s"] = time.perf_counter() - start
     print(f"\nbenchmark wall time {data['wall_time_s']:.0f} s; load average now "
           f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")

@@ -103,13 +103,12 @@ def process_costs(args, repeats) -> dict:
     imports = [sys.executable, "-c", "import fem_impact.simulation"]
     out = {}
     with tempfile.TemporaryDirectory() as cache:
-        env["XDG_CACHE_HOME"] = cache
         if not args.quick and not args.interpreted and jit.numba_available():
+            env["XDG_CACHE_HOME"] = cache          # empty: the compile, then warm for the rest
             out["cold_compile_cpu_s"], out["cold_compile_wall_s"] = cost.child_cost(run, env)
             print(f"cold compile (empty cache, {' '.join(run[1:])!r}): "
                   f"{out['cold_compile_cpu_s']:.1f} s CPU, {out['cold_compile_wall_s']:.1f} s wall")
-        else:
-            env.pop("XDG_CACHE_HOME")      # the user's own cache: warm, or compiled here once
+        else:                                      # the user's own cache: warm, or compiled once
             print("cold compile: not measured (--quick or --interpreted, or numba missing)")
         if jit.numba_available() and not args.interpreted:
             cost.child_cost(run, env)                       # warm the cache if it is not

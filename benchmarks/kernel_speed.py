@@ -140,7 +140,7 @@ def _child_seconds(argv, env) -> list:
 
 # --- per call -----------------------------------------------------------------------------
 
-def hand_best(e_ref, repeats):
+def hand_best(e_ref):
     """The hand model's loosest rtol within TOLERANCE (and every tighter one too)."""
     rows = [(r, *axial_impact(30, r)) for r in HAND_RTOLS]
     trusted = [r for i, (r, e, _) in enumerate(rows) if all(abs(q[1] - e_ref) <= TOLERANCE for q in rows[i:])]
@@ -178,7 +178,7 @@ def per_call(scene, args, data) -> dict:
         calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
     if scene == "axial-free":
-        rtol, rows = hand_best(e_ref, args.repeats)
+        rtol, rows = hand_best(e_ref)
         data["hand"] = {"rtols": [{"rtol": r, "e": e, "error": abs(e - e_ref), "evaluations": n}
                                   for r, e, n in rows], "best_rtol": rtol}
         calls[f"hand-written solve_ivp, rtol {rtol:.0e}"] = lambda: axial_impact(30, rtol)

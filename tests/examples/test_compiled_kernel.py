@@ -1,9 +1,9 @@
 """The modal kernel compiled by numba computes what it computes interpreted (same source).
 
-The compile runs in a subprocess with a hard timeout, so a compile that stalls (numba
+The runs are made in a subprocess with a hard timeout, so a compile that stalls (numba
 swallows pytest's own timeout inside its compiler) fails the test instead of hanging the
-suite. The linear core compiles in ~20 s of CPU the first time, then loads from the disk
-cache. Compiled and interpreted arithmetic differ in the order of operations (fused
+suite; tests/conftest.py has compiled the core before the session (~20 s of CPU once), so
+here it loads from the disk cache. Compiled and interpreted arithmetic differ in the order of operations (fused
 multiply-adds, reductions): results agree to round-off, not bit for bit — e within 1e-12,
 step counts within a few steps (a step-size decision at a round-off tie may differ).
 """
@@ -20,7 +20,10 @@ from fem_impact.kernel import jit
 pytestmark = pytest.mark.example
 
 FEW = ["bodies.rod.modes.count=8"]     # the interpreted runs cost seconds each at 30 modes
-CASES = [("axial-free", []), ("axial-rigid", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
+# linear scenes only (the compiled core; a nonlinear scene's loop takes minutes to compile):
+# a free attachment keeps modal damping proportional, so the damped case stays linear
+CASES = [("axial-free", []), ("axial-free", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
+         ("axial-rigid", FEW),
          ("axial-free", FEW + ["gravity=[-9.81, 0]"]),
          ("axial-free", FEW + ['contacts.impact={bodies=["striker", "rod"], normal=[1.0, 0.0], '
                          'position=0.0, radius=0.015, law="thornton", yield_pressure=1.41e9}',
@@ -34,10 +37,11 @@ for scene, overrides in json.loads(sys.argv[1]):
     plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
     fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
     out.append([scene, plain.e, fast.e, plain.solver["steps"], fast.solver["steps"],
-                plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error])
+                plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
+                bool(fast.trajectory.form.linear)])
 print(json.dumps(out))
 """
-COMPILE_TIMEOUT = 600        # s of wall time: 20x the linear core's compile on a quiet machine
+COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
 
 
 @pytest.mark.timeout(COMPILE_TIMEOUT + 60)
@@ -46,9 +50,34 @@ def test_compiled_core_matches_the_interpreted_one():
     done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(CASES)], capture_output=True,
                           text=True, timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert done.returncode == 0, done.stderr[-2000:]
-    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy in json.loads(done.stdout):
-        assert fast_c and not plain_c
+    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, linear in \
+            json.loads(done.stdout):
+        assert linear and fast_c and not plain_c
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
         assert abs(fast_steps - plain_steps) <= 3, scene
         assert energy < 1e-6
     assert jit.cache_is_warm("linear")
+
+
+NONLINEAR_CASES = [("transverse-free", ["bodies.beam.modes.count=6"]),
+                   ("axial-rigid", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
+                   ("free-beam", ["bodies.beam.modes.count=6", "gravity=[0, -9.81]"])]
+NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~3 min of CPU
+
+
+@pytest.mark.timeout(NONLINEAR_TIMEOUT + 60)
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+@pytest.mark.skipif(os.environ.get("FEM_IMPACT_TEST_NONLINEAR_JIT") != "1" and not jit.cache_is_warm("nonlinear"),
+                    reason="the nonlinear loop compiles in minutes: set FEM_IMPACT_TEST_NONLINEAR_JIT=1 "
+                           "(CI does) or compile it first (python -m fem_impact.kernel.jit --nonlinear)")
+def test_compiled_nonlinear_loop_matches_the_interpreted_one():
+    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(NONLINEAR_CASES)], capture_output=True,
+                          text=True, timeout=NONLINEAR_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, linear in \
+            json.loads(done.stdout):
+        assert not linear and fast_c and not plain_c
+        assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
+        assert abs(fast_steps - plain_steps) <= 3, scene
+        assert energy < 1e-6
+    assert jit.cache_is_warm("nonlinear")

@@ -12,6 +12,8 @@ past η ≈ 20 and overflow past η ≈ 710; docs/model.md §5). N enforces the 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from fem_impact.modal.modeset import Invariants, ModeSet, check_length_family, family_kind
@@ -143,14 +145,23 @@ def analytic_modes(family: str, count: int, length: float) -> ModeSet:
 
     Families: 'bar-free-free' (cos), 'bar-clamped-free' (sin), 'beam-pinned-free'
     (articulated–free), 'beam-cantilever' (clamped–free), 'beam-free-free'.
+    The same arguments give the same (read-only) mode set: a sweep that varies anything but
+    the body's modes builds them once.
     """
     check_length_family(family, "analytic_modes")
     if not isinstance(count, (int, np.integer)) or count < 1:
         raise ValueError(f"count must be a positive integer, got {count!r}")
     if not length > 0:
         raise ValueError(f"length must be positive (m), got {length!r}")
+    return _analytic_modes(family, int(count), float(length))
+
+
+@functools.lru_cache(maxsize=64)
+def _analytic_modes(family: str, count: int, length: float) -> ModeSet:
     beta = wavenumbers(family, int(count))
     invariants, scale = analytic_invariants(family, beta, float(length))
     evaluate = _evaluator(family, length, beta, scale)
+    for array in (beta, *vars(invariants).values()):
+        array.flags.writeable = False                 # shared by every caller of the cache
     return ModeSet(family, float(length), beta, invariants, evaluate, "analytic",
                    f"analytic {family}, {count} modes")

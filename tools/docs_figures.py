@@ -8,8 +8,8 @@
   method against DOP853 over tolerances, e_ref from DOP853 at rtol 1e-12
   (compare.convergence.cost.pareto, the report's "accuracy against CPU time").
 
-Conditions (printed too): the convergence study with the kernel interpreted (solver.jit =
-false; it is no timing), the cost figure with the default (solver.jit = "auto": the linear
+Conditions (printed too): the convergence study with the default kernel (the compiled
+core; it is no timing), the cost figure with the default (solver.jit = "auto": the linear
 axial-free compiled from a warm cache, the nonlinear transverse-free interpreted), BLAS
 pinned to one thread, CPU time by time.process_time, best of five repeats.
 """
@@ -26,13 +26,12 @@ from fem_impact.compare.report import figures
 from fem_impact.kernel import jit
 
 OUT = Path("docs/figures")
-INTERPRETED = ["solver.jit=false"]
 KERNEL = {"axial-free": "compiled core", "transverse-free": "interpreted"}     # what "auto" runs
 REPEATS = 5           # best of: a shared machine's load inflates single CPU times
 
 
 def convergence(out: Path) -> list:
-    studies = [convergence_study(scene, n_max=200, overrides=INTERPRETED + ["solver.rtol=1e-8"],
+    studies = [convergence_study(scene, n_max=200, overrides=["solver.rtol=1e-8"],
                                  progress=False) for scene in ("axial-free", "axial-rigid")]
     out.write_bytes(figures.convergence_figure(studies))
     return studies
@@ -52,7 +51,7 @@ def accuracy_cost(out: Path) -> dict:
 def main(which=("convergence", "cost")) -> int:
     OUT.mkdir(parents=True, exist_ok=True)
     if "convergence" in which:
-        print("e(n), analytic modes, rtol 1e-8, kernel interpreted (solver.jit=false):")
+        print("e(n), analytic modes, rtol 1e-8, the default kernel (the compiled core):")
         for s in convergence(OUT / "convergence.png"):
             fit = s.extrapolation
             print(f"  {s.label}: e(n={s.counts[-1]}) = {s.e[-1]:.9f}, e∞ = {fit.e_inf:.9f} "

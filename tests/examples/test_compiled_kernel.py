@@ -44,18 +44,24 @@ print(json.dumps(out))
 COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
 
 
-@pytest.mark.timeout(COMPILE_TIMEOUT + 60)
-@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
-def test_compiled_core_matches_the_interpreted_one():
-    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(CASES)], capture_output=True,
-                          text=True, timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+def compare_in_a_child(cases, timeout, linear):
+    """Run `cases` interpreted and compiled in a subprocess (hard timeout) and check that
+    they agree; `linear`: whether they are linear scenes (the compiled core)."""
+    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(cases)], capture_output=True,
+                          text=True, timeout=timeout, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert done.returncode == 0, done.stderr[-2000:]
-    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, linear in \
+    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear in \
             json.loads(done.stdout):
-        assert linear and fast_c and not plain_c
+        assert is_linear == linear and fast_c and not plain_c
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
         assert abs(fast_steps - plain_steps) <= 3, scene
         assert energy < 1e-6
+
+
+@pytest.mark.timeout(COMPILE_TIMEOUT + 60)
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_compiled_core_matches_the_interpreted_one():
+    compare_in_a_child(CASES, COMPILE_TIMEOUT, linear=True)
     assert jit.cache_is_warm("linear")
 
 
@@ -71,13 +77,5 @@ NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~3
                     reason="the nonlinear loop compiles in minutes: set FEM_IMPACT_TEST_NONLINEAR_JIT=1 "
                            "(CI does) or compile it first (python -m fem_impact.kernel.jit --nonlinear)")
 def test_compiled_nonlinear_loop_matches_the_interpreted_one():
-    done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(NONLINEAR_CASES)], capture_output=True,
-                          text=True, timeout=NONLINEAR_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
-    assert done.returncode == 0, done.stderr[-2000:]
-    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, linear in \
-            json.loads(done.stdout):
-        assert not linear and fast_c and not plain_c
-        assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
-        assert abs(fast_steps - plain_steps) <= 3, scene
-        assert energy < 1e-6
+    compare_in_a_child(NONLINEAR_CASES, NONLINEAR_TIMEOUT, linear=False)
     assert jit.cache_is_warm("nonlinear")

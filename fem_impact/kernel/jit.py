@@ -45,7 +45,7 @@ ENTRIES = {"linear": ("fem_impact.kernel.linear", "run_linear"),
 # compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
 PIECES = (("fem_impact.kernel.basis", "fill_slot"),)
 # what a cold compile costs (s of CPU on a quiet 2-core machine, benchmarks/kernel_speed.py)
-COMPILE_SECONDS = {"linear": 15, "nonlinear": 170}
+COMPILE_SECONDS = {"linear": 20, "nonlinear": 170}
 _COMPILED = {}
 _ENABLED = []
 

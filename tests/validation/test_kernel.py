@@ -128,3 +128,17 @@ def test_a_gap_is_crossed_in_closed_form():
             assert gap.e == pytest.approx(touching.e, abs=1e-12)
         assert gap.solver["steps"] <= touching.solver["steps"] + 2
         assert gap.contacts["impact"]["intervals"][0][0] == pytest.approx(0.001 / speed, rel=1e-12)
+
+
+def test_gravity_acts_through_the_contact_steps():
+    """Uniform gravity along the rod moves both bodies alike, so e cannot show it; the
+    post-impact velocities can: over the contact (~0.2 ms) gravity adds g·t ≈ 2e-3 m/s to
+    each body. Default kernel against DOP853 at rtol 1e-11, to 1e-8 m/s (their errors in V⁺
+    are ~1e-10 m/s on this 2 m/s impact)."""
+    overrides = ["gravity=[-9.81, 0.0]"]
+    kernel = _run("axial-free", overrides)
+    dop = _run("axial-free", overrides + [DOP853, "solver.rtol=1e-11"])
+    for body in ("striker", "rod"):
+        assert kernel.bodies[body]["velocity_after"] == pytest.approx(dop.bodies[body]["velocity_after"],
+                                                                      abs=1e-8), body
+    assert kernel.e == pytest.approx(dop.e, abs=1e-8)

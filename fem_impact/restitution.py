@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fem_impact.bodies import J, FlexibleModel
-from fem_impact.rigid_equivalent import rigid_equivalent_velocity
+from fem_impact.rigid_equivalent import rigid_equivalent_velocities
 
 
 @dataclass(frozen=True)
@@ -64,12 +64,15 @@ def rigid_model(system, contact_index: int, q) -> RigidModel:
     return RigidModel(np.diag(masses), np.hstack(blocks), contact.normal(q), tuple(labels), columns)
 
 
-def rigid_velocities(system, model: RigidModel, q, qd) -> np.ndarray:
-    """Rigid-body-equivalent velocities of the flexible state, in the rigid model's order."""
+def rigid_velocities(system, model: RigidModel, q, qd, velocities=None) -> np.ndarray:
+    """Rigid-body-equivalent velocities of the flexible state, in the rigid model's order;
+    `velocities`: the bodies' `rigid_equivalent_velocities` at (q, q̇), if already known."""
+    if velocities is None:
+        velocities = rigid_equivalent_velocities(system, q, qd)
     out = np.zeros(len(model.labels))
     for i, name in enumerate(system.names):
         idx, comps = model.columns[name]
-        out[idx] = rigid_equivalent_velocity(system, i, q, qd)[list(comps)]
+        out[idx] = velocities[i][list(comps)]
     return out
 
 

@@ -13,7 +13,7 @@ from fem_impact.restitution import (kinematic_restitution, normal_relative_veloc
 from fem_impact import diagnostics
 from fem_impact.trust import result_warnings
 from fem_impact.rigid_equivalent import (energy_balance, reference_point_velocity,
-                                         rigid_equivalent_velocity)
+                                         rigid_equivalent_velocities)
 
 
 @dataclass(frozen=True)
@@ -95,15 +95,29 @@ def _peaks(system, traj, k):
     return peak, float(hertz_force(peak, contact.stiffness))
 
 
-def _contact_summary(system, traj, k, initially, y_after):
+class _Velocities(dict):
+    """The bodies' rigid-equivalent velocities at states of the run, by time (s), each
+    evaluated once: the contacts and the bodies read the same ones."""
+
+    def __init__(self, system, traj):
+        super().__init__()
+        self.system, self.traj = system, traj
+
+    def __missing__(self, t):
+        q, qd = self.system.full(_state_at(self.traj, t))
+        self[t] = rigid_equivalent_velocities(self.system, q, qd)
+        return self[t]
+
+
+def _contact_summary(system, traj, k, initially, velocities, velocities_after):
     intervals = _intervals(traj, k, initially)
     if not intervals:
         return None
     y_first = _state_at(traj, intervals[0][0])
     q1, qd1 = system.full(y_first)
     model = rigid_model(system, k, q1)
-    before = rigid_velocities(system, model, q1, qd1)
-    after = rigid_velocities(system, model, *system.full(y_after))
+    before = rigid_velocities(system, model, q1, qd1, velocities[intervals[0][0]])
+    after = rigid_velocities(system, model, None, None, velocities_after)
     last = [iv[1] for iv in intervals if iv[1] is not None]
     e_ref = None
     if last:
@@ -142,22 +156,22 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     y_end = traj.states[-1]
     separations = [e for e in traj.events if e[2] < 0]
     y_after = separations[-1][3] if separations else y_end
+    velocities = _Velocities(system, traj)
+    velocities_after = rigid_equivalent_velocities(system, *system.full(y_after))
     contacts = {}
     for k, c in enumerate(system.contacts):
-        summary = _contact_summary(system, traj, k, initially, y_after)
+        summary = _contact_summary(system, traj, k, initially, velocities, velocities_after)
         if summary is not None:
             contacts[c.name] = summary
     names = [c.name for c in system.contacts]
     main = "impact" if "impact" in contacts else next(iter(contacts))
     t_first = contacts[main]["intervals"][0][0]
     last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
-    q1, qd1 = system.full(_state_at(traj, t_first))
-    q2, qd2 = system.full(y_after)
-    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else (q2, qd2)
+    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else system.full(y_after)
     drift = diagnostics.frame_drifts(system, traj.states)
     bodies = {name: {
-        "velocity_before": rigid_equivalent_velocity(system, i, q1, qd1).tolist(),
-        "velocity_after": rigid_equivalent_velocity(system, i, q2, qd2).tolist(),
+        "velocity_before": velocities[t_first][i].tolist(),
+        "velocity_after": velocities_after[i].tolist(),
         "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
         "frame_drift_rad": drift[name],
     } for i, name in enumerate(system.names)}

@@ -16,12 +16,19 @@ def _cross(a, b):
     return a[0] * b[1] - a[1] * b[0]
 
 
-def _rigid_motion(system, i, q, qd):
-    """(p, H, I) of body i's rigid-equivalent motion: linear momentum, and the angular
-    momentum and moment of inertia about the pin (pinned) or the centre of mass (free);
-    H = I = None when θ is held (translation only)."""
+def body_momenta(system, q, qd):
+    """Per body, its model's `momenta` (p, H and I about the frame origin, centre-of-mass
+    offset) at the full state (q, q̇): evaluated once per state and read by the
+    rigid-equivalent motion, the energy balance and the momentum totals."""
+    return [m.momenta(system.block(i, q), system.block(i, qd)) for i, m in enumerate(system.models)]
+
+
+def _rigid_motion(system, i, momenta):
+    """(p, H, I) of body i's rigid-equivalent motion from its `momenta`: linear momentum,
+    and the angular momentum and moment of inertia about the pin (pinned) or the centre of
+    mass (free); H = I = None when θ is held (translation only)."""
     model = system.models[i]
-    p, h, inertia, cm_offset = model.momenta(system.block(i, q), system.block(i, qd))
+    p, h, inertia, cm_offset = momenta
     held = system.held(i)
     if "theta" in held:
         return p, None, None
@@ -30,22 +37,35 @@ def _rigid_motion(system, i, q, qd):
     return p, h - _cross(cm_offset, p), inertia - model.mass * cm_offset @ cm_offset
 
 
-def rigid_equivalent_velocity(system, i, q, qd):
-    """[vx, vy, ω] of body i: centre-of-mass velocity p/m (m/s) and ω_RB = H/I (rad/s)."""
-    p, h, inertia = _rigid_motion(system, i, q, qd)
+def _velocity(system, i, momenta):
+    p, h, inertia = _rigid_motion(system, i, momenta)
     v = p / system.models[i].mass
     return np.array([v[0], v[1], 0.0 if h is None else h / inertia])
 
 
-def rigid_kinetic_energy(system, i, q, qd):
-    """Kinetic energy of the rigid-body-equivalent motion of body i (J)."""
-    p, h, inertia = _rigid_motion(system, i, q, qd)
+def rigid_equivalent_velocity(system, i, q, qd):
+    """[vx, vy, ω] of body i: centre-of-mass velocity p/m (m/s) and ω_RB = H/I (rad/s)."""
+    return _velocity(system, i, system.models[i].momenta(system.block(i, q), system.block(i, qd)))
+
+
+def rigid_equivalent_velocities(system, q, qd):
+    """`rigid_equivalent_velocity` of every body, one momenta evaluation per body."""
+    return [_velocity(system, i, m) for i, m in enumerate(body_momenta(system, q, qd))]
+
+
+def _rigid_kinetic(system, i, momenta):
+    p, h, inertia = _rigid_motion(system, i, momenta)
     translation = 0.5 * p @ p / system.models[i].mass
     if h is None:
         return translation
     if "x" in system.held(i):             # rotation about the pin is the whole motion
         return 0.5 * h * h / inertia
     return translation + 0.5 * h * h / inertia
+
+
+def rigid_kinetic_energy(system, i, q, qd):
+    """Kinetic energy of the rigid-body-equivalent motion of body i (J)."""
+    return _rigid_kinetic(system, i, system.models[i].momenta(system.block(i, q), system.block(i, qd)))
 
 
 def linear_momentum(system, q, qd):
@@ -70,7 +90,8 @@ def energy_balance(system, y, contact_state=None):
     memories, viscous energy so far) for laws other than Hertz (fem_impact.laws)."""
     q, qd = system.full(y)
     kinetic = system.kinetic_energy(q, qd)
-    rigid = sum(rigid_kinetic_energy(system, i, q, qd) for i in range(len(system.models)))
+    momenta = body_momenta(system, q, qd)
+    rigid = sum(_rigid_kinetic(system, i, m) for i, m in enumerate(momenta))
     strain = sum(m.strain_energy(system.block(i, q)) for i, m in enumerate(system.models)
                  if isinstance(m, FlexibleModel))
     plastic, viscous = 0.0, 0.0
@@ -81,7 +102,7 @@ def energy_balance(system, y, contact_state=None):
     potential = 0.0
     if system.effects["gravity"]:
         for i, model in enumerate(system.models):
-            _, _, _, cm = model.momenta(system.block(i, q), system.block(i, qd))
+            cm = momenta[i][3]
             potential -= model.mass * system.gravity @ (system.block(i, q)[:2] + cm)
     terms = dict(rigid_kinetic=rigid, vibration_kinetic=kinetic - rigid, strain=strain,
                  contact=contact, gravity_potential=potential, dissipated=float(y[-1]),

@@ -1,0 +1,80 @@
+"""Where one warm `simulate(scene)` spends its CPU: the kernel against everything around it.
+
+    python benchmarks/result_path.py [--repeats 5] [--scenes axial-free ...]
+
+Per built-in scene at its defaults, the CPU time (ms, `time.process_time`) of each stage of
+`fem_impact.simulation.simulate_system` run alone on the same inputs: build_system,
+time_scales, the cost checks (cost_floor, check_cost, initial_contacts), build_form, the
+kernel (`_integrate`), summarise (e, velocities, contact figures, energy balance,
+diagnostics, ledger, warnings), and the whole `simulate(scene)`. Best of alternating rounds
+(compare.convergence.cost.alternating), BLAS pinned to one thread. The first call compiles
+or loads the kernel; it is not timed.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from compare.convergence.cost import alternating, pinned_blas
+
+import fem_impact
+from fem_impact import simulation as sim
+from fem_impact.results import summarise
+from fem_impact.system import build_system
+
+SCENES = ("axial-free", "axial-rigid", "transverse-free", "free-beam")
+
+
+def stages(scene):
+    """{stage: call()} of one scene, each on inputs prepared once."""
+    system = build_system(scene)
+    speed, duration = sim.time_scales(system)
+    form = sim.build_form(system, speed, duration)
+    initially, closing = sim.initial_contacts(system)
+    solver = scene.solver
+    t_end = solver.time_limit or (closing + sim.TIME_LIMIT_CONTACT_TIMES * duration)
+    traj = sim._integrate(system, form, solver, initially, t_end, speed, duration)
+
+    def checks():
+        sim.check_cost(sim.cost_floor(system), solver, duration, floor=True)
+        sim.check_cost(form, solver, duration)
+        sim.initial_contacts(system)
+
+    def summary():
+        # the trajectory's cached views (states, events, ledger) rebuilt, as after a run
+        for view in ("times", "states", "events", "ledger"):
+            traj.__dict__.pop(view, None)
+        return summarise(system, form, traj, initially, 0.0)
+
+    return {
+        "build_system": lambda: build_system(scene),
+        "time_scales": lambda: sim.time_scales(system),
+        "checks": checks,
+        "build_form": lambda: sim.build_form(system, speed, duration),
+        "kernel": lambda: sim._integrate(system, form, solver, initially, t_end, speed, duration),
+        "summarise": summary,
+        "simulate": lambda: fem_impact.simulate(scene),
+    }, traj.steps
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--scenes", nargs="+", default=list(SCENES))
+    args = parser.parse_args(argv)
+    with pinned_blas():
+        for name in args.scenes:
+            scene = fem_impact.load_scene(name)
+            fem_impact.simulate(scene)                      # compile or load the kernel
+            calls, steps = stages(scene)
+            best = {k: t.cpu * 1e3 for k, t in alternating(calls, args.repeats, 0.05).items()}
+            print(f"{name} ({steps} steps): CPU ms per call, best of {args.repeats} alternating rounds")
+            for stage in ("build_system", "time_scales", "checks", "build_form", "kernel",
+                          "summarise", "simulate"):
+                print(f"  {stage:<14} {best[stage]:9.3f}")
+            rest = best["simulate"] - best["kernel"]
+            print(f"  {'not kernel':<14} {rest:9.3f}  ({rest / best['simulate']:.0%} of simulate)")
+
+
+if __name__ == "__main__":
+    main()

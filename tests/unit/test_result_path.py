@@ -1,0 +1,60 @@
+"""The result path computes each thing once, and vectorised: its numbers must not move.
+
+tests/unit/data/result_reference.json holds `simulate(scene).to_dict()` of four built-in
+scenes (interpreted kernel, `solver.jit=false`, so no compile) made by the code before the
+result path was reworked (issue 16 item 3; the commit is in the file). Every number that a
+result reports is compared: values at 1e-12 relative (round-off of reordered sums, far below
+any physics); the energy error, the conservation errors and the ledger's balance error are
+differences of nearly equal totals already divided by their scale, so their round-off is
+absolute: they are compared at 1e-13 absolute. Warnings must be the same strings.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+import fem_impact
+
+REFERENCE = json.loads((Path(__file__).parent / "data" / "result_reference.json").read_text(encoding="utf-8"))
+RELATIVE = 1e-12
+ABSOLUTE = 1e-13            # for normalised differences: energy_error, *_momentum_error, balance_error
+DIFFERENCES = ("energy_error", "linear_momentum_error", "angular_momentum_error", "balance_error")
+
+
+def mismatches(got, want, path=""):
+    """Paths at which `got` differs from `want` beyond the tolerances (module docstring)."""
+    if isinstance(want, dict):
+        if set(got) != set(want):
+            return [f"{path}: keys {sorted(set(got) ^ set(want))}"]
+        return [m for k in want for m in mismatches(got[k], want[k], f"{path}.{k}")]
+    if isinstance(want, list):
+        if len(got) != len(want):
+            return [f"{path}: length {len(got)} != {len(want)}"]
+        return [m for j, (g, w) in enumerate(zip(got, want)) for m in mismatches(g, w, f"{path}[{j}]")]
+    if isinstance(want, float) and not isinstance(got, bool):
+        if path.rsplit(".", 1)[-1] in DIFFERENCES:
+            ok = abs(got - want) <= ABSOLUTE
+        else:
+            ok = math.isclose(got, want, rel_tol=RELATIVE, abs_tol=1e-300)
+        return [] if ok else [f"{path}: {got!r} != {want!r}"]
+    return [] if got == want else [f"{path}: {got!r} != {want!r}"]
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("name", sorted(REFERENCE["scenes"]))
+def test_every_reported_number_as_before_the_rework(name):
+    got = fem_impact.simulate(fem_impact.load_scene(name, ["solver.jit=false"])).to_dict()
+    got.pop("wall_time_s")
+    assert mismatches(got, REFERENCE["scenes"][name]) == []
+
+
+def test_the_comparison_sees_a_change_at_the_tolerance():
+    want = REFERENCE["scenes"]["axial-free"]
+    moved = json.loads(json.dumps(want))
+    moved["e"] *= 1.0 + 10 * RELATIVE
+    moved["conservation"]["linear_momentum_error"] += 10 * ABSOLUTE
+    moved["warnings"] = ["a warning"]
+    assert [m.split(":")[0] for m in mismatches(moved, want)] == [
+        ".e", ".conservation.linear_momentum_error", ".warnings"]

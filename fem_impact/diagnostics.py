@@ -16,8 +16,8 @@ import numpy as np
 
 from fem_impact.bodies import FlexibleModel
 from fem_impact.contact import hertz_energy
-from fem_impact.rigid_equivalent import (angular_momentum, energy_balance, frame_drift_row,
-                                         linear_momentum)
+from fem_impact.rigid_equivalent import (angular_momentum, body_momenta, energy_balance,
+                                         frame_drift_row, linear_momentum)
 
 
 def modal_rows(form, X):
@@ -28,15 +28,31 @@ def modal_rows(form, X):
     return out
 
 
-def energy_totals(system, form, states, ledger=None):
+class StateMomenta:
+    """`body_momenta` of every state of a run, each evaluated once on first use and shared
+    by the energy balance and the momentum totals (the nonlinear scenes' per-state path)."""
+
+    def __init__(self, system, states):
+        self.system, self.states, self._rows = system, np.asarray(states), None
+
+    @property
+    def rows(self):
+        if self._rows is None:
+            self._rows = [body_momenta(self.system, *self.system.full(y)) for y in self.states]
+        return self._rows
+
+
+def energy_totals(system, form, states, ledger=None, momenta=None):
     """Total energy (J) at every state, and the energy that moves at the first (kinetic +
     strain + contact, without the gravity potential's arbitrary origin). `ledger` =
-    (viscous energy, memories) per state, for contact laws other than Hertz."""
+    (viscous energy, memories) per state, for contact laws other than Hertz; `momenta`:
+    the run's `StateMomenta`, if shared."""
     states = np.asarray(states)
     hertz = ledger is None or not form.with_memory and not form.rate_dependent
     if not form.linear or not hertz:
+        rows = (momenta or StateMomenta(system, states)).rows
         balances = [energy_balance(system, y, None if hertz else
-                                   (form.law, form.law_params, ledger[1][j], ledger[0][j]))
+                                   (form.law, form.law_params, ledger[1][j], ledger[0][j]), rows[j])
                     for j, y in enumerate(states)]
         totals = np.array([b["total"] for b in balances])
         return totals, abs(totals[0] - balances[0]["gravity_potential"])
@@ -64,8 +80,9 @@ def frame_drifts(system, states):
     return out
 
 
-def linear_momenta(system, states, axes):
-    """Total linear momentum along `axes` at every state (kg·m/s)."""
+def linear_momenta(system, states, axes, momenta=None):
+    """Total linear momentum along `axes` at every state (kg·m/s); `momenta` as in
+    `energy_totals`."""
     states = np.asarray(states)
     n = system.nfree
     if system.constant_mass:
@@ -74,12 +91,15 @@ def linear_momenta(system, states, axes):
         for o in system.offsets:
             rows += M[o:o + 2][:, system.free]
         return (states[:, n:2 * n] @ rows.T)[:, axes]
-    return np.array([linear_momentum(system, *system.full(y)) for y in states])[:, axes]
+    rows = (momenta or StateMomenta(system, states)).rows
+    return np.array([linear_momentum(system, *system.full(y), momenta=m) for y, m in zip(states, rows)])[:, axes]
 
 
-def angular_momenta(system, states):
-    """Total angular momentum about the origin at every state (kg·m²/s)."""
-    return np.array([angular_momentum(system, *system.full(y)) for y in states])
+def angular_momenta(system, states, momenta=None):
+    """Total angular momentum about the origin at every state (kg·m²/s); `momenta` as in
+    `energy_totals`."""
+    rows = (momenta or StateMomenta(system, states)).rows
+    return np.array([angular_momentum(system, *system.full(y), momenta=m) for y, m in zip(states, rows)])
 
 
 def _holds_rotation(system, i):
@@ -88,9 +108,10 @@ def _holds_rotation(system, i):
     return "theta" in system.held(i) and (isinstance(model, FlexibleModel) or model.inertia > 0)
 
 
-def conservation(system, states):
+def conservation(system, states, momenta=None):
     """Relative drift of the momenta the scene conserves: no ground, no gravity, and no
-    held coordinate along the component (a hold exerts a reaction)."""
+    held coordinate along the component (a hold exerts a reaction); `momenta` as in
+    `energy_totals`."""
     if system.effects["gravity"] or any(c.a.body is None or c.b.body is None for c in system.contacts):
         return {}
     held = [set(system.held(i)) for i in range(len(system.models))]
@@ -101,10 +122,10 @@ def conservation(system, states):
     p_scale = sum(np.linalg.norm(b) for b in body_p)      # Σ|p_b|: nonzero when anything moves
     axes = [j for j, axis in enumerate(("x", "y")) if not any(axis in h for h in held)]
     if axes:
-        p = linear_momenta(system, states, axes)
+        p = linear_momenta(system, states, axes, momenta)
         out["linear_momentum_error"] = float(np.abs(p - p[0]).max() / p_scale)
     if not any(h & {"x", "y"} for h in held) and not any(_holds_rotation(system, i) for i in range(len(held))):
-        h = angular_momenta(system, states)
+        h = angular_momenta(system, states, momenta)
         reach = max(np.linalg.norm(system.block(i, q0)[:2]) + getattr(m, "length", 0.0)
                     for i, m in enumerate(system.models))
         h_scale = max(abs(h[0]), p_scale * reach)

@@ -12,7 +12,7 @@ from fem_impact.restitution import (kinematic_restitution, normal_relative_veloc
                                     rigid_model, rigid_velocities)
 from fem_impact import diagnostics
 from fem_impact.trust import result_warnings
-from fem_impact.rigid_equivalent import (energy_balance, reference_point_velocity,
+from fem_impact.rigid_equivalent import (body_momenta, energy_balance, reference_point_velocity,
                                          rigid_equivalent_velocities)
 
 
@@ -157,7 +157,8 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     separations = [e for e in traj.events if e[2] < 0]
     y_after = separations[-1][3] if separations else y_end
     velocities = _Velocities(system, traj)
-    velocities_after = rigid_equivalent_velocities(system, *system.full(y_after))
+    momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's
+    velocities_after = rigid_equivalent_velocities(system, None, None, momenta_after)
     contacts = {}
     for k, c in enumerate(system.contacts):
         summary = _contact_summary(system, traj, k, initially, velocities, velocities_after)
@@ -178,7 +179,8 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
     # gravity potential's arbitrary origin does not scale the error
     ledger = getattr(traj, "ledger", None)
-    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger)
+    momenta = diagnostics.StateMomenta(system, traj.states)     # shared, where per state
+    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger, momenta)
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
@@ -190,7 +192,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         e_reference_velocities=contacts[main]["e_reference_velocities"],
         contacts=contacts, bodies=bodies, energy=final,
         energy_error=energy_error,
-        conservation=diagnostics.conservation(system, traj.states),
+        conservation=diagnostics.conservation(system, traj.states, momenta),
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
         modes=modes,
@@ -201,21 +203,22 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
         warnings=result_warnings(system, form, y_after, energy_error, contacts),
         ledger=loss_ledger(system, form, traj, y_after, separations[-1][0] if separations else None,
-                           energies[0]),
+                           energies[0], momenta_after),
     )
 
 
-def loss_ledger(system, form, traj, y_after, t_after, initial):
+def loss_ledger(system, form, traj, y_after, t_after, initial, momenta=None):
     """Where the energy went, at the last separation (J): the rigid-body-equivalent kinetic
     energy left, the vibration (kinetic + strain), plastic work, viscous contact damping and
     modal damping, the balance error, and the share of the rigid model's loss
-    ΔT = T₀ − T_rigid (½(1 − e²) m̂ v⁻², paper Eq. 19) each loss explains."""
+    ΔT = T₀ − T_rigid (½(1 − e²) m̂ v⁻², paper Eq. 19) each loss explains. `momenta`:
+    `body_momenta` at y_after, if already known."""
     ledger = getattr(traj, "ledger", None)
     state = None
     if ledger is not None and t_after is not None:
         j = min(int(np.searchsorted(traj.t0, t_after, side="left")), len(ledger[0]) - 1)
         state = (form.law, form.law_params, ledger[1][j], ledger[0][j])
-    terms = energy_balance(system, y_after, state)
+    terms = energy_balance(system, y_after, state, momenta)
     vibration = terms["vibration_kinetic"] + terms["strain"]
     losses = {"vibration": vibration, "plastic_work": terms["plastic_work"],
               "viscous": terms["viscous"], "modal_damping": terms["dissipated"]}

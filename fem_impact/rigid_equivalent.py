@@ -48,9 +48,11 @@ def rigid_equivalent_velocity(system, i, q, qd):
     return _velocity(system, i, system.models[i].momenta(system.block(i, q), system.block(i, qd)))
 
 
-def rigid_equivalent_velocities(system, q, qd):
-    """`rigid_equivalent_velocity` of every body, one momenta evaluation per body."""
-    return [_velocity(system, i, m) for i, m in enumerate(body_momenta(system, q, qd))]
+def rigid_equivalent_velocities(system, q, qd, momenta=None):
+    """`rigid_equivalent_velocity` of every body, one momenta evaluation per body
+    (`momenta`: `body_momenta` at (q, q̇), if already known)."""
+    momenta = body_momenta(system, q, qd) if momenta is None else momenta
+    return [_velocity(system, i, m) for i, m in enumerate(momenta)]
 
 
 def _rigid_kinetic(system, i, momenta):
@@ -68,29 +70,31 @@ def rigid_kinetic_energy(system, i, q, qd):
     return _rigid_kinetic(system, i, system.models[i].momenta(system.block(i, q), system.block(i, qd)))
 
 
-def linear_momentum(system, q, qd):
-    return sum(system.models[i].momenta(system.block(i, q), system.block(i, qd))[0]
-               for i in range(len(system.models)))
+def linear_momentum(system, q, qd, momenta=None):
+    """Total linear momentum (kg·m/s); `momenta`: `body_momenta` at (q, q̇), if known."""
+    momenta = body_momenta(system, q, qd) if momenta is None else momenta
+    return sum(m[0] for m in momenta)
 
 
-def angular_momentum(system, q, qd, point=(0.0, 0.0)):
-    """Total angular momentum about a fixed point (kg·m²/s)."""
+def angular_momentum(system, q, qd, point=(0.0, 0.0), momenta=None):
+    """Total angular momentum about a fixed point (kg·m²/s); `momenta` as in
+    `linear_momentum`."""
+    momenta = body_momenta(system, q, qd) if momenta is None else momenta
     total = 0.0
-    for i, model in enumerate(system.models):
-        qs = system.block(i, q)
-        p, h, _, _ = model.momenta(qs, system.block(i, qd))
-        total += h + _cross(qs[:2] - np.asarray(point), p)
+    for i, (p, h, _, _) in enumerate(momenta):
+        total += h + _cross(system.block(i, q)[:2] - np.asarray(point), p)
     return total
 
 
-def energy_balance(system, y, contact_state=None):
+def energy_balance(system, y, contact_state=None, momenta=None):
     """Energy terms in J: rigid kinetic, vibration kinetic, strain, contact (elastic, held
     in the contact), gravity potential, dissipated (modal damping), plastic work and viscous
     (contact damping) and their total. `contact_state` = (law codes, law parameters,
-    memories, viscous energy so far) for laws other than Hertz (fem_impact.laws)."""
+    memories, viscous energy so far) for laws other than Hertz (fem_impact.laws);
+    `momenta`: `body_momenta` at the state, if already known."""
     q, qd = system.full(y)
     kinetic = system.kinetic_energy(q, qd)
-    momenta = body_momenta(system, q, qd)
+    momenta = body_momenta(system, q, qd) if momenta is None else momenta
     rigid = sum(_rigid_kinetic(system, i, m) for i, m in enumerate(momenta))
     strain = sum(m.strain_energy(system.block(i, q)) for i, m in enumerate(system.models)
                  if isinstance(m, FlexibleModel))

@@ -10,7 +10,8 @@ c = ∫ρA u dx the first moment (kg·m), A = A(θ) the rotation and J the 90° 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import functools
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -196,9 +197,28 @@ def rigid_body_model(body: RigidBody) -> RigidBodyModel:
     return RigidBodyModel(body.name, body.mass, body.moment_of_inertia)
 
 
+LINE_THEORIES = ("bar", "euler-bernoulli", "timoshenko")
+
+
 def flexible_model(body: FlexibleBody) -> FlexibleModel:
-    """The FlexibleModel of a body under its theory (`fem_impact.theories`)."""
+    """The FlexibleModel of a body under its theory (`fem_impact.theories`). A line body
+    whose modes are all analytic is a pure function of its (frozen, hashable) description,
+    so the same body gives the same read-only model: a loop over `simulate` of one scene,
+    or a sweep that varies anything but this body, builds it once (FE modes read mesh
+    files, and other theories may be plugged in: those are built every time)."""
+    if body.theory in LINE_THEORIES and all(s.source == "analytic" for s in body.mode_specs):
+        return _analytic_line_model(body)
     return builder(body.theory)(body)
+
+
+@functools.lru_cache(maxsize=64)
+def _analytic_line_model(body: FlexibleBody) -> FlexibleModel:
+    model = builder(body.theory)(body)
+    for f in fields(model):
+        value = getattr(model, f.name)
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False             # shared by every caller of the cache
+    return model
 
 
 def line_model(body: FlexibleBody) -> FlexibleModel:

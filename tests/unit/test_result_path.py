@@ -58,3 +58,16 @@ def test_the_comparison_sees_a_change_at_the_tolerance():
     moved["warnings"] = ["a warning"]
     assert [m.split(":")[0] for m in mismatches(moved, want)] == [
         ".e", ".conservation.linear_momentum_error", ".warnings"]
+
+
+def test_an_analytic_line_body_is_modelled_once_read_only_and_anew_when_it_changes():
+    from dataclasses import replace
+
+    from fem_impact.bodies import flexible_model
+    rod = fem_impact.load_scene("axial-free").bodies["rod"]
+    model = flexible_model(rod)
+    assert flexible_model(fem_impact.load_scene("axial-free").bodies["rod"]) is model
+    with pytest.raises(ValueError):
+        model.k_diag[0] = 0.0
+    longer = flexible_model(replace(rod, length=2 * rod.length))
+    assert longer is not model and longer.length == 2 * rod.length

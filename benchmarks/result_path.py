@@ -44,6 +44,8 @@ def stages(scene):
         # the trajectory's cached views (states, events, ledger) rebuilt, as after a run
         for view in ("times", "states", "events", "ledger"):
             traj.__dict__.pop(view, None)
+        if form.linear:             # the linear kernel reads the form only: a run builds the layout here
+            system.__dict__.pop("layout", None)
         return summarise(system, form, traj, initially, 0.0)
 
     return {

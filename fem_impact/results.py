@@ -12,8 +12,8 @@ from fem_impact.restitution import (kinematic_restitution, normal_relative_veloc
                                     rigid_model, rigid_velocities)
 from fem_impact import diagnostics
 from fem_impact.trust import result_warnings
-from fem_impact.rigid_equivalent import (energy_balance, reference_point_velocity,
-                                         rigid_equivalent_velocity)
+from fem_impact.rigid_equivalent import (body_momenta, energy_balance, reference_point_velocity,
+                                         rigid_equivalent_velocities)
 
 
 @dataclass(frozen=True)
@@ -95,15 +95,29 @@ def _peaks(system, traj, k):
     return peak, float(hertz_force(peak, contact.stiffness))
 
 
-def _contact_summary(system, traj, k, initially, y_after):
+class _Velocities(dict):
+    """The bodies' rigid-equivalent velocities at states of the run, by time (s), each
+    evaluated once: the contacts and the bodies read the same ones."""
+
+    def __init__(self, system, traj):
+        super().__init__()
+        self.system, self.traj = system, traj
+
+    def __missing__(self, t):
+        q, qd = self.system.full(_state_at(self.traj, t))
+        self[t] = rigid_equivalent_velocities(self.system, q, qd)
+        return self[t]
+
+
+def _contact_summary(system, traj, k, initially, velocities, velocities_after):
     intervals = _intervals(traj, k, initially)
     if not intervals:
         return None
     y_first = _state_at(traj, intervals[0][0])
     q1, qd1 = system.full(y_first)
     model = rigid_model(system, k, q1)
-    before = rigid_velocities(system, model, q1, qd1)
-    after = rigid_velocities(system, model, *system.full(y_after))
+    before = rigid_velocities(system, model, q1, qd1, velocities[intervals[0][0]])
+    after = rigid_velocities(system, model, None, None, velocities_after)
     last = [iv[1] for iv in intervals if iv[1] is not None]
     e_ref = None
     if last:
@@ -142,29 +156,31 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     y_end = traj.states[-1]
     separations = [e for e in traj.events if e[2] < 0]
     y_after = separations[-1][3] if separations else y_end
+    velocities = _Velocities(system, traj)
+    momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's
+    velocities_after = rigid_equivalent_velocities(system, None, None, momenta_after)
     contacts = {}
     for k, c in enumerate(system.contacts):
-        summary = _contact_summary(system, traj, k, initially, y_after)
+        summary = _contact_summary(system, traj, k, initially, velocities, velocities_after)
         if summary is not None:
             contacts[c.name] = summary
     names = [c.name for c in system.contacts]
     main = "impact" if "impact" in contacts else next(iter(contacts))
     t_first = contacts[main]["intervals"][0][0]
     last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
-    q1, qd1 = system.full(_state_at(traj, t_first))
-    q2, qd2 = system.full(y_after)
-    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else (q2, qd2)
+    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else system.full(y_after)
     drift = diagnostics.frame_drifts(system, traj.states)
     bodies = {name: {
-        "velocity_before": rigid_equivalent_velocity(system, i, q1, qd1).tolist(),
-        "velocity_after": rigid_equivalent_velocity(system, i, q2, qd2).tolist(),
+        "velocity_before": velocities[t_first][i].tolist(),
+        "velocity_after": velocities_after[i].tolist(),
         "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
         "frame_drift_rad": drift[name],
     } for i, name in enumerate(system.names)}
     # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
     # gravity potential's arbitrary origin does not scale the error
     ledger = getattr(traj, "ledger", None)
-    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger)
+    momenta = diagnostics.StateMomenta(system, traj.states)     # shared, where per state
+    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger, momenta)
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
@@ -176,7 +192,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         e_reference_velocities=contacts[main]["e_reference_velocities"],
         contacts=contacts, bodies=bodies, energy=final,
         energy_error=energy_error,
-        conservation=diagnostics.conservation(system, traj.states),
+        conservation=diagnostics.conservation(system, traj.states, momenta),
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
         modes=modes,
@@ -187,21 +203,22 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
         warnings=result_warnings(system, form, y_after, energy_error, contacts),
         ledger=loss_ledger(system, form, traj, y_after, separations[-1][0] if separations else None,
-                           energies[0]),
+                           energies[0], momenta_after),
     )
 
 
-def loss_ledger(system, form, traj, y_after, t_after, initial):
+def loss_ledger(system, form, traj, y_after, t_after, initial, momenta=None):
     """Where the energy went, at the last separation (J): the rigid-body-equivalent kinetic
     energy left, the vibration (kinetic + strain), plastic work, viscous contact damping and
     modal damping, the balance error, and the share of the rigid model's loss
-    ΔT = T₀ − T_rigid (½(1 − e²) m̂ v⁻², paper Eq. 19) each loss explains."""
+    ΔT = T₀ − T_rigid (½(1 − e²) m̂ v⁻², paper Eq. 19) each loss explains. `momenta`:
+    `body_momenta` at y_after, if already known."""
     ledger = getattr(traj, "ledger", None)
     state = None
     if ledger is not None and t_after is not None:
         j = min(int(np.searchsorted(traj.t0, t_after, side="left")), len(ledger[0]) - 1)
         state = (form.law, form.law_params, ledger[1][j], ledger[0][j])
-    terms = energy_balance(system, y_after, state)
+    terms = energy_balance(system, y_after, state, momenta)
     vibration = terms["vibration_kinetic"] + terms["strain"]
     losses = {"vibration": vibration, "plastic_work": terms["plastic_work"],
               "viscous": terms["viscous"], "modal_damping": terms["dissipated"]}

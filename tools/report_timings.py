@@ -48,8 +48,9 @@ def _kernel_condition() -> str:
     from fem_impact.kernel import jit
     if not jit.numba_available():
         return "numba not installed: every run interpreted"
-    state = "warm (loaded, not compiled)" if jit.cache_is_warm() else "cold (the first compiled run compiles it)"
-    return f"numba installed; compiled-kernel cache {state}"
+    states = [f"{kind} {'warm (loaded, not compiled)' if jit.cache_is_warm(kind) else 'cold (compiled by the first run that needs it)'}"
+              for kind in ("linear", "nonlinear")]
+    return f"numba installed; compiled-kernel cache at the start: {', '.join(states)}"
 
 
 def main(argv=None) -> int:

@@ -41,8 +41,8 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
 def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):
     """`linear.run_linear` on the form's arrays; its record as the trajectory reads it."""
     from fem_impact.kernel import jit as jitting
-    from fem_impact.kernel.linear import run_linear, unpacked
-    from fem_impact.kernel.record import Record
+    from fem_impact.kernel.linear import run_linear
+    from fem_impact.kernel.record import Record, unpacked
     entry = jitting.compiled_entry("linear") if compiled else run_linear
     out = jitting.call(entry, *linear_arguments(F), eta, vel, active, t_end, rtol, max_steps) \
         if compiled else entry(*linear_arguments(F), eta, vel, active, t_end, rtol, max_steps)

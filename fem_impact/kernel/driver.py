@@ -25,7 +25,6 @@ from fem_impact.kernel.control import (COUPLED_STEPS, END_FAILED, END_SEPARATED,
                                        FIRST_STEP, FLIGHT_MIN, UNDERFLOW, accepted, rejected)
 from fem_impact.kernel.linear import contact_zeros, updated_memory, viscous_work
 from fem_impact.kernel.record import add_event, append, new_record, trimmed
-from fem_impact.laws import dispatch as laws
 
 
 def run_kernel(F, L, eta, vel, active, t_end, rtol, max_steps):

@@ -227,7 +227,7 @@ def main(argv=None):
     for kind in kinds:
         cold = not cache_is_warm(kind)
         start = time.process_time()
-        warm_up(nonlinear=kind == "nonlinear") if kind == "nonlinear" else warm_up()
+        warm_up(nonlinear=kind == "nonlinear")
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
               f"{time.process_time() - start:.1f} s CPU ({cache_dir()})")
 

@@ -25,7 +25,7 @@ from fem_impact.kernel import flight
 from fem_impact.kernel.basis import LAG, NEXT, SLOTS, WEIGHTS, fill_slot, ladder
 from fem_impact.kernel.collocation import contact_newton, embedded_defect
 from fem_impact.kernel.oscillators import GAUSS_S, damping_work, new_work
-from fem_impact.kernel.record import add_event
+from fem_impact.kernel.record import add_event, copy_into, record_row, row_width
 from fem_impact.laws import dispatch as laws
 
 MAX_ITERATIONS = 40
@@ -376,63 +376,3 @@ def viscous_work(law, law_params, h, active, gamma, rate, memory):
             _, _, rate_v = laws.power_split(law[k], law_params[k], gamma[k, i], rate[k, i], memory[k])
             total += h * WEIGHTS[i] * rate_v
     return total
-
-
-def copy_into(src, dst):
-    """dst[...] = src for arrays of one shape (1 or 2 dimensions), as a loop: numba compiles
-    a loop in a fraction of the time of a checked slice assignment."""
-    flat_src, flat_dst = src.reshape(-1), dst.reshape(-1)
-    for i in range(flat_src.shape[0]):
-        flat_dst[i] = flat_src[i]
-
-
-ROW_T0, ROW_H, ROW_DAMPING, ROW_VISCOUS, ROW_STATE = 0, 1, 2, 3, 4
-
-
-def row_width(N, K, M):
-    """Columns of a record row: t0, h, damping and viscous energy at the step start (J),
-    then η, η̇ (N each), the node forces u (4K), the node indentations γ (4K), the contacts
-    active (K, 0/1) and the laws' memories (K·M) (`row_layout`)."""
-    return ROW_STATE + 2 * N + 9 * K + K * M
-
-
-def row_layout(N, K, M):
-    """Start columns of η, η̇, u, γ, active and memory in a record row."""
-    eta = ROW_STATE
-    vel = eta + N
-    u = vel + N
-    gamma = u + 4 * K
-    active = gamma + 4 * K
-    memory = active + K
-    return eta, vel, u, gamma, active, memory
-
-
-def record_row(rows, S, t, h, eta, vel, u, active, damping, viscous, memory, gamma):
-    """rows with row S set (twice as many rows first when full)."""
-    if S == rows.shape[0]:
-        bigger = np.zeros((2 * S, rows.shape[1]))
-        copy_into(rows, bigger[:S])
-        rows = bigger
-    N, K, M = eta.shape[0], u.shape[0], memory.shape[1]
-    c_eta, c_vel, c_u, c_gamma, c_active, c_memory = row_layout(N, K, M)
-    row = rows[S]
-    row[ROW_T0], row[ROW_H], row[ROW_DAMPING], row[ROW_VISCOUS] = t, h, damping, viscous
-    for j in range(N):
-        row[c_eta + j], row[c_vel + j] = eta[j], vel[j]
-    for k in range(K):
-        for i in range(4):
-            row[c_u + 4 * k + i], row[c_gamma + 4 * k + i] = u[k, i], gamma[k, i]
-        row[c_active + k] = 1.0 if active[k] else 0.0
-        for m in range(M):
-            row[c_memory + M * k + m] = memory[k, m]
-    return rows
-
-
-def unpacked(rows, S, N, K, M):
-    """The record's rows as (t0, h, η, η̇, u, active, damping, viscous, memory, γ) arrays."""
-    c_eta, c_vel, c_u, c_gamma, c_active, c_memory = row_layout(N, K, M)
-    rows = rows[:S]
-    return (rows[:, ROW_T0], rows[:, ROW_H], rows[:, c_eta:c_vel], rows[:, c_vel:c_u],
-            rows[:, c_u:c_gamma].reshape(S, K, 4), rows[:, c_active:c_memory] > 0.5,
-            rows[:, ROW_DAMPING], rows[:, ROW_VISCOUS], rows[:, c_memory:].reshape(S, K, M),
-            rows[:, c_gamma:c_active].reshape(S, K, 4))

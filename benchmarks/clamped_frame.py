@@ -16,9 +16,9 @@ import argparse
 
 import fem_impact
 from fem_impact.compare.convergence import cost
-from fem_impact.kernel.form import build_form
+from fem_impact.solvers.kernel.form import build_form
 from fem_impact.simulation import time_scales
-from fem_impact.system import build_system, reference_inertia_margins
+from fem_impact.model.system import build_system, reference_inertia_margins
 
 SCENE = "transverse-rigid"
 UNCAPPED = "solver.max_steps=10000000"        # the default refuses the largest runs up front

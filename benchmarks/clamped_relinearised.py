@@ -26,14 +26,14 @@ import numpy as np
 
 import fem_impact
 from fem_impact.compare.convergence import cost
-from fem_impact.kernel import collocation as col
-from fem_impact.kernel import events as ev
-from fem_impact.kernel.basis import ladder, new_cache, slot_for
-from fem_impact.kernel.control import FIRST_STEP, accepted, rejected
-from fem_impact.kernel.form import build_form, to_modal, to_physical
-from fem_impact.restitution import kinematic_restitution, rigid_model, rigid_velocities
+from fem_impact.solvers.kernel import collocation as col
+from fem_impact.solvers.kernel import events as ev
+from fem_impact.solvers.kernel.basis import ladder, new_cache, slot_for
+from fem_impact.solvers.kernel.control import FIRST_STEP, accepted, rejected
+from fem_impact.solvers.kernel.form import build_form, to_modal, to_physical
+from fem_impact.results.restitution import kinematic_restitution, rigid_model, rigid_velocities
 from fem_impact.simulation import initial_contacts, time_scales
-from fem_impact.system import build_system
+from fem_impact.model.system import build_system
 
 SCENE = "transverse-rigid"
 

@@ -33,9 +33,9 @@ import axial_exudyn  # noqa: E402
 from axial_by_hand import axial_impact  # noqa: E402
 
 import fem_impact  # noqa: E402
-from fem_impact.atomic import atomic_path, check_output_file  # noqa: E402
+from fem_impact.outputs.atomic import atomic_path, check_output_file  # noqa: E402
 from fem_impact.compare.convergence import cost  # noqa: E402
-from fem_impact.kernel import jit  # noqa: E402
+from fem_impact.solvers.kernel import jit  # noqa: E402
 
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
 TOLERANCE = 1e-6                        # |e − e_ref| the peers' best settings must meet
@@ -93,10 +93,10 @@ def process_costs(args, repeats) -> dict:
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
     # the load alone, measured inside the child after an interpreted run has imported the
     # rest: numba's import, the cache load and a 2-mode compiled run
-    load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.kernel import jit; "
+    load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.simulation import warm_up; "
             "fem_impact.simulate(fem_impact.load_scene('axial-free', ['bodies.rod.modes.count=2', "
             "'solver.jit=false'])); c = time.process_time(); import numba; i = time.process_time() - c; "
-            "jit.warm_up(); print(time.process_time() - c, i)"]
+            "warm_up(); print(time.process_time() - c, i)"]
     whole = [sys.executable, "-m", "fem_impact", "run", "axial-free"] + (
         ["--set", "solver.jit=false"] if args.interpreted else [])
     numpy = [sys.executable, "-c", "import numpy"]

@@ -19,8 +19,8 @@ from compare.convergence.cost import alternating, pinned_blas
 
 import fem_impact
 from fem_impact import simulation as sim
-from fem_impact.results import summarise
-from fem_impact.system import build_system
+from fem_impact.results.result import summarise
+from fem_impact.model.system import build_system
 
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "free-beam")
 

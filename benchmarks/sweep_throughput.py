@@ -47,17 +47,18 @@ def cpu_seconds() -> float:
 
 
 def compiled_kernel() -> bool:
-    from fem_impact.kernel import jit
+    from fem_impact.simulation import warm_up
+    from fem_impact.solvers.kernel import jit
     if not jit.numba_available():
         return False
-    jit.warm_up()
+    warm_up()
     jit.enable()
     return True
 
 
 def bare_loop(values, modes):
     from threadpoolctl import threadpool_limits
-    from fem_impact.scene_io import apply_overrides, read_scene_table, scene_from_table
+    from fem_impact.scene.loading import apply_overrides, read_scene_table, scene_from_table
     table, source = read_scene_table("axial-free")
     base = apply_overrides(table, [f"bodies.rod.modes.count={modes}"])
     scenes = [scene_from_table(apply_overrides(base, [(PATH, v)]), source, "axial-free")

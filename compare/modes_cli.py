@@ -105,7 +105,7 @@ def scene_mode_specs(scene_name: str) -> list[dict]:
 
 def _theory_fields(body, spec) -> dict:
     """family (the Timoshenko one under theory = "timoshenko"), and r, E/(κG) for it."""
-    from fem_impact.theories import theory_family
+    from fem_impact.scene.theories import theory_family
     theory = getattr(body, "theory", "euler-bernoulli")
     family = spec.family if spec.family.startswith("bar") else theory_family(spec.family, theory)
     if not family.startswith("timoshenko"):
@@ -116,7 +116,7 @@ def _theory_fields(body, spec) -> dict:
 
 def _timoshenko_options(args, spec):
     """r and E/(κG) of a Timoshenko request from the options (or the scene body's)."""
-    from fem_impact import fields
+    from fem_impact.scene import fields
     from fem_impact.modal.timoshenko import shear_coefficient
     for name in ("element", "mesh", "mass"):
         if getattr(args, name) is not None:
@@ -143,9 +143,9 @@ def _no_timoshenko_options(args, family):
 
 
 def _check_limits(args):
-    """--count, --length and --elements within the limits a scene has (fem_impact.fields),
+    """--count, --length and --elements within the limits a scene has (fem_impact.scene.fields),
     with the same messages; SceneError (a ValueError) naming the option otherwise."""
-    from fem_impact import fields
+    from fem_impact.scene import fields
     if args.count is not None:
         fields.mode_count(args.count, "--count")
     if args.length is not None:

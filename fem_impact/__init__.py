@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 # In a source checkout modal/, compare/ and meshes/ sit beside this folder; installed, they
 # are inside it (pyproject's package-dir). Either way they import as fem_impact.modal, ...
@@ -22,11 +22,11 @@ if not (_HERE / "modal").is_dir() and (_HERE.parent / "modal" / "__init__.py").i
     __path__.append(str(_HERE.parent))  # noqa: F821 (the package's own __path__)
 
 _EXPORTS = {
-    "Scene": "fem_impact.scene",
+    "Scene": "fem_impact.scene.description",
     "SceneError": "fem_impact.errors",
-    "builtin_scenes": "fem_impact.scene_io",
-    "history": "fem_impact.time_history",
-    "load_scene": "fem_impact.scene_io",
+    "builtin_scenes": "fem_impact.scene.loading",
+    "history": "fem_impact.results.history",
+    "load_scene": "fem_impact.scene.loading",
     "simulate": "fem_impact.simulation",
     "sweep": "fem_impact.sweeps.api",
 }

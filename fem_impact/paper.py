@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fem_impact.scene_io import load_scene
+from fem_impact.scene.loading import load_scene
 from fem_impact.simulation import simulate
 
 

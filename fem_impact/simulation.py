@@ -8,14 +8,14 @@ from collections import namedtuple
 
 import numpy as np
 
-from fem_impact.contact import hertz_contact_time
+from fem_impact.contact.hertz import hertz_contact_time
 from fem_impact.errors import SceneError
-from fem_impact.kernel.form import build_form
-from fem_impact.restitution import (effective_mass, normal_relative_velocity, rigid_model,
+from fem_impact.solvers.kernel.form import build_form
+from fem_impact.results.restitution import (effective_mass, normal_relative_velocity, rigid_model,
                                     rigid_velocities)
-from fem_impact.results import SimulationResult, summarise
-from fem_impact.scene import MODAL_METHOD, Scene
-from fem_impact.system import build_system
+from fem_impact.results.result import SimulationResult, summarise
+from fem_impact.scene.description import MODAL_METHOD, Scene
+from fem_impact.model.system import build_system
 
 TIME_LIMIT_CONTACT_TIMES = 2000.0
 OVERLAP_ROUND_OFF = 1e-12          # m per m of coordinate: an initial γ above this is an overlap
@@ -62,7 +62,7 @@ def simulate(scene) -> SimulationResult:
     `scene` is a `Scene` from `load_scene`, or a built-in scene name / TOML file path, which
     is loaded with no overrides (`load_scene(name, overrides)` for those)."""
     if isinstance(scene, (str, os.PathLike)):
-        from fem_impact.scene_io import load_scene
+        from fem_impact.scene.loading import load_scene
         scene = load_scene(scene)
     if not isinstance(scene, Scene):
         raise SceneError("scene", f"expected a Scene (from fem_impact.load_scene), a built-in scene "
@@ -120,7 +120,7 @@ def estimated_steps(form, solver, duration):
     separation for good last about two contact times (the time limit only bounds them)."""
     span = 2.0 * duration
     if solver.method == MODAL_METHOD:
-        from fem_impact.kernel.control import COUPLED_STEPS
+        from fem_impact.solvers.kernel.control import COUPLED_STEPS
         h = form.coupled_period * COUPLED_STEPS * (solver.rtol / 1e-6) ** 0.25
         return span / h if np.isfinite(h) else 0.0
     steps = 0.0
@@ -142,7 +142,7 @@ def cost_floor(system) -> CostFloor:
     eigenvalue of K x = λ M₀ x (Rayleigh's quotient over a subspace) and the modal block
     of M₀ is diagonal, so these ω bound the Form's highest frequencies from below: steps
     estimated from them are at most those from the Form."""
-    from fem_impact.kernel.form import coupled_period, decoupled, reduced_linear_part
+    from fem_impact.solvers.kernel.form import coupled_period, decoupled, reduced_linear_part
     M0, K, _ = reduced_linear_part(system)
     elastic = K > 0.0
     w = np.sqrt(K[elastic] / np.diag(M0)[elastic])
@@ -174,10 +174,10 @@ def _point(v):
 
 def _integrate(system, form, solver, initially, t_end, speed, duration):
     if solver.method == MODAL_METHOD:
-        from fem_impact import kernel
+        from fem_impact.solvers import kernel
         return kernel.run(system, form, solver.rtol, initially, t_end, solver.jit, solver.max_steps)
-    from fem_impact.integrate import integrate
-    from fem_impact.separation import SeparationCheck
+    from fem_impact.solvers.scipy_ivp import integrate
+    from fem_impact.solvers.separation import SeparationCheck
     other = [c.name for c in system.scene.contacts.values() if c.law != "hertz"]
     if other:
         raise SceneError("solver.method", f"contact laws other than hertz ({', '.join(other)}) run with "
@@ -203,3 +203,12 @@ def _unfinished(traj, initially, t_end, max_steps):
         return "solver", f"the run stopped at {traj.times[-1]:.3g} s: {traj.end_reason}"
     return "solver.time_limit", (f"the run reached {t_end:.3g} s with the bodies {still}; raise "
                                  "solver.time_limit (or remove it: the default follows the contact time)")
+
+
+def warm_up(nonlinear: bool = False):
+    """Compile the kernel's linear core (and with `nonlinear`, the nonlinear time loop) or
+    load them from the disk cache, with a small run each (`fem-impact compile`)."""
+    from fem_impact.scene.loading import load_scene
+    simulate(load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
+    if nonlinear:
+        simulate(load_scene("transverse-free", ["bodies.beam.modes.count=2", "solver.jit=true"]))

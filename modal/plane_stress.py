@@ -5,7 +5,7 @@ A body of in-plane extent 0 ≤ x ≤ L (x = 0 the clamp, the pin or the struck 
 with its mid-line (the frame's x axis) through the centre of mass: a generated rectangle
 [0, L] × [−h/2, h/2] (`rectangle`), or a meshio file (`read_plane_mesh`) shifted in y so
 that its area centroid lies on y = 0 (then the first moment c₀ = (∫ρt x dA, 0), which
-`fem_impact.equations` assumes).
+`fem_impact.model.equations` assumes).
 
 Elements: biquadratic Lagrange quads (ElementQuad2, 9 nodes) on quad meshes, quadratic
 triangles (ElementTriP2) on triangle meshes, both as vector elements; quadratic fields

@@ -10,7 +10,7 @@ import time
 import pytest
 
 import fem_impact
-from fem_impact.kernel import jit
+from fem_impact.solvers.kernel import jit
 
 COMPILE_TIMEOUT = 600        # s of wall time: 20x the compiled core's compile on a quiet machine
 
@@ -25,7 +25,7 @@ def pytest_sessionstart(session):
     print(f"\nfem-impact tests: compiling the kernel's compiled core once ({jit.cache_dir()}) ...",
           file=sys.stderr, flush=True)
     try:
-        done = subprocess.run([sys.executable, "-m", "fem_impact.kernel.jit"], capture_output=True,
+        done = subprocess.run([sys.executable, "-m", "fem_impact", "compile"], capture_output=True,
                               text=True, timeout=COMPILE_TIMEOUT)
     except subprocess.TimeoutExpired:
         pytest.exit(f"compiling the compiled core took more than {COMPILE_TIMEOUT} s", returncode=1)

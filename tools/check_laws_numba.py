@@ -3,7 +3,7 @@
     python tools/check_laws_numba.py        (needs numba; exit 0 when all agree)
 
 The laws are written as plain scalar code so the kernel can compile them; this checks it:
-every function the dispatcher reaches (and fem_impact.contact's Hertz functions they call)
+every function the dispatcher reaches (and fem_impact.contact.hertz's Hertz functions they call)
 is jitted in place, then the dispatcher's results for random states of every law are
 compared with the pure-Python results, bit for bit.
 """
@@ -27,8 +27,8 @@ _JITTED = {
 
 
 def _cases(seed=0, n=1500):
-    from fem_impact import laws
-    from fem_impact.contact import effective_modulus
+    from fem_impact.contact import laws
+    from fem_impact.contact.hertz import effective_modulus
 
     th = laws.thornton_parameters(0.01, float(effective_modulus(2.1e11, 0.3, math.inf, 0.3)), 1.6e9)
     visc = np.zeros(laws.PARAMS_SIZE)
@@ -43,8 +43,7 @@ def _cases(seed=0, n=1500):
 
 def _run(dispatch, law, p, states):
     """Walk the states, memory carried along; every dispatcher output in one flat list."""
-    from fem_impact import laws
-
+    from fem_impact.contact import laws
     memory, out = laws.initial_memory(law, p), []
     for g, gd, switched in states:
         out += list(dispatch.contact_force(law, p, g, gd, memory))
@@ -60,8 +59,8 @@ def _run(dispatch, law, p, states):
 def main() -> int:
     import numba
 
-    from fem_impact import contact
-    from fem_impact.laws import dispatch, thornton, viscous
+    from fem_impact.contact import hertz as contact
+    from fem_impact.contact import dispatch, thornton, viscous
 
     cases = list(_cases())
     reference = [_run(dispatch, law, p, states) for law, p, states in cases]

@@ -23,7 +23,7 @@ from pathlib import Path
 from fem_impact.compare.convergence import cost
 from fem_impact.compare.convergence.study import convergence_study
 from fem_impact.compare.report import figures
-from fem_impact.kernel import jit
+from fem_impact.simulation import warm_up
 
 OUT = Path("docs/figures")
 KERNEL = {"axial-free": "compiled core", "transverse-free": "interpreted"}     # what "auto" runs
@@ -39,7 +39,7 @@ def convergence(out: Path) -> list:
 
 def accuracy_cost(out: Path) -> dict:
     with cost.pinned_blas():
-        jit.warm_up()                    # the compiled core compiled or loaded before timing
+        warm_up()                    # the compiled core compiled or loaded before timing
         fronts = {scene: {f"{method} ({KERNEL[scene]})" if method == cost.MODAL else method: rows
                           for (method, _), rows in cost.pareto(scene, (30,), (1e-4, 1e-6, 1e-8),
                                                                repeats=REPEATS).items()}

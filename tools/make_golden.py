@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import fem_impact  # noqa: E402
-from fem_impact.scene_text import builtin_scenes  # noqa: E402
+from fem_impact.scene.text import builtin_scenes  # noqa: E402
 
 OVERRIDES = ('solver.method="DOP853"', "solver.rtol=1e-12")
 OUT = ROOT / "tests" / "validation" / "golden.json"

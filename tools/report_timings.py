@@ -45,7 +45,7 @@ def measure(args, out: Path) -> dict:
 
 def _kernel_condition() -> str:
     """Whether the runs can use the compiled kernel: the timings depend on it."""
-    from fem_impact.kernel import jit
+    from fem_impact.solvers.kernel import jit
     if not jit.numba_available():
         return "numba not installed: every run interpreted"
     states = [f"{kind} {'warm (loaded, not compiled)' if jit.cache_is_warm(kind) else 'cold (compiled by the first run that needs it)'}"

@@ -23,9 +23,9 @@ from pathlib import Path
 import numpy as np
 
 from fem_impact import load_scene, simulate
-from fem_impact.atomic import atomic_path
+from fem_impact.outputs.atomic import atomic_path
 from fem_impact.compare.progress import ProgressBar
-from fem_impact.scene import FlexibleBody
+from fem_impact.scene.description import FlexibleBody
 
 
 def flexible_body(scene) -> str:
@@ -170,7 +170,7 @@ def post_separation_spread(result) -> float:
     end). The rigid-body-equivalent velocities are constant there only if the body's
     momenta and its deformed inertia are: ω_RB = H/I(q) follows the vibration through I(q),
     so e depends on the instant it is read by this much."""
-    from fem_impact.restitution import kinematic_restitution, rigid_model, rigid_velocities
+    from fem_impact.results.restitution import kinematic_restitution, rigid_model, rigid_velocities
     system, traj = result.system, result.trajectory
     main = result.main_contact
     ends = [iv[1] for iv in main["intervals"] if iv[1] is not None]
@@ -193,10 +193,11 @@ def _compiled_kernel(runs: int, progress) -> bool:
     """Whether the runs use the compiled kernel for nonlinear scenes too (linear ones run
     compiled wherever numba is installed): numba installed, and the nonlinear loop's cache
     warm or enough runs to pay for compiling it (here, once, before the workers start)."""
-    from fem_impact.kernel import jit
+    from fem_impact.simulation import warm_up
+    from fem_impact.solvers.kernel import jit
     if not jit.numba_available():
         return False
-    jit.warm_up()
+    warm_up()
     if not jit.cache_is_warm("nonlinear"):
         if runs < COMPILE_FROM_RUNS:
             return False
@@ -204,14 +205,14 @@ def _compiled_kernel(runs: int, progress) -> bool:
             print(f"compiling the modal kernel's nonlinear loop once (about "
                   f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
                   file=sys.stderr, flush=True)
-    jit.warm_up(nonlinear=True)
+    warm_up(nonlinear=True)
     jit.enable()
     return True
 
 
 def _worker(scene, overrides, compiled=False):
     if compiled:
-        from fem_impact.kernel import jit
+        from fem_impact.solvers.kernel import jit
         jit.enable()
     try:
         return run_scene(scene, overrides).to_dict(), None

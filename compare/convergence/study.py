@@ -271,7 +271,7 @@ def attachment_agreement(a: ConvergenceStudy, b: ConvergenceStudy) -> dict:
 
     agree: |Δe∞| ≤ the sum of the two error estimates. frame_drift_*: the largest rotation
     (rad) the modal coordinates of the last run carry relative to the frame; the linear
-    modal kinematics err by O(δ²) there (`fem_impact.rigid_equivalent.frame_drift`).
+    modal kinematics err by O(δ²) there (`fem_impact.results.rigid_equivalent.frame_drift`).
     """
     ea, eb = a.extrapolation, b.extrapolation
     diff = abs(ea.e_inf - eb.e_inf)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fem_impact.atomic import atomic_path
+from fem_impact.outputs.atomic import atomic_path
 from fem_impact.compare.export.vtk import default_mode_scale, mode_arrays, write_impact_vtk
 
 _PROBE = ("import pyvista as pv\n"

@@ -45,13 +45,13 @@ from xml.sax.saxutils import quoteattr
 import meshio
 import numpy as np
 
-from fem_impact.atomic import atomic_path, check_output_dir, check_output_file, temp_dir_beside
-from fem_impact.bodies import FlexibleModel, rotation
-from fem_impact.stop_signals import stop_signals_raise
-from fem_impact.contact import hertz_force
+from fem_impact.outputs.atomic import atomic_path, check_output_dir, check_output_file, temp_dir_beside
+from fem_impact.model.bodies import FlexibleModel, rotation
+from fem_impact.outputs.stop_signals import stop_signals_raise
+from fem_impact.contact.hertz import hertz_force
 from fem_impact.errors import SceneError
-from fem_impact.plane_stress import PlaneStressModel
-from fem_impact.time_history import body_field, sample_times
+from fem_impact.model.plane_stress import PlaneStressModel
+from fem_impact.results.history import body_field, sample_times
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -325,7 +325,7 @@ def write_impact_vtk(result, directory, frames=100, points=101) -> Path:
     """Write an impact as VTK frames plus a .pvd collection; returns the .pvd path.
 
     Frames are `frames` instants uniform over the run plus the contact start/end instants
-    (`fem_impact.time_history.sample_times`), so there may be a few more than `frames`.
+    (`fem_impact.results.history.sample_times`), so there may be a few more than `frames`.
     `points`: material points per flexible body. Layout and arrays: module docstring.
 
     Atomic: everything is written into a temporary directory next to `directory` and

@@ -28,7 +28,7 @@ import numpy as np
 from fem_impact.compare.convergence.runs import code_fingerprint, flexible_body
 from fem_impact.compare.references.problems import AxialImpact, PendulumImpact
 from fem_impact import load_scene
-from fem_impact.scene import RigidBody
+from fem_impact.scene.description import RigidBody
 
 AGREEMENT_FLOOR = 1e-4          # the floor: all routes within 1e-4 of each other
 DIRECT_COUNTS = {"axial": (50, 100, 200, 400, 800), "transverse": (25, 50, 100, 200, 400)}

@@ -16,9 +16,9 @@ from __future__ import annotations
 import dataclasses
 
 from fem_impact import load_scene
-from fem_impact.bodies import FlexibleModel
+from fem_impact.model.bodies import FlexibleModel
 from fem_impact.simulation import simulate_system
-from fem_impact.system import build_system
+from fem_impact.model.system import build_system
 
 
 def love_masses(model: FlexibleModel, radius_squared: float, poisson_ratio: float) -> FlexibleModel:

@@ -7,7 +7,7 @@ force on the fixed direction b, so with S = K + (4/Δt²) M factored once,
 
     u_{n+1} = u* + F_{n+1} S⁻¹b,   γ_{n+1} = γ* − g F_{n+1},   g = bᵀS⁻¹b > 0,
 
-and F_{n+1} = F(γ_{n+1}) (the Hertz law, `fem_impact.contact.hertz_force`) reduces to
+and F_{n+1} = F(γ_{n+1}) (the Hertz law, `fem_impact.contact.hertz.hertz_force`) reduces to
 h(γ) = γ + g F(γ) − γ* = 0 (γ* > 0), increasing and convex, solved by Newton from γ = γ*
 (monotone convergence).
 """
@@ -21,7 +21,7 @@ import numpy as np
 from scipy.sparse.linalg import splu
 
 from fem_impact.compare.references.fe_matrices import FEModel
-from fem_impact.contact import hertz_energy, hertz_force, hertz_force_slope
+from fem_impact.contact.hertz import hertz_energy, hertz_force, hertz_force_slope
 
 
 @dataclass(frozen=True)

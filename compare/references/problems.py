@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from fem_impact.contact import hertz_contact_time
+from fem_impact.contact.hertz import hertz_contact_time
 
 _ROD_AREA = math.pi * 1e-4          # circular section, radius 1 cm (m²)
 _ROD_LENGTH = 1.5                   # m

@@ -1,7 +1,7 @@
 """Rigid-body reference for the contact laws: a mass on a rigid flat, m γ̈ = −F(γ, γ̇, memory).
 
 A sphere of mass m (or two rigid bodies of effective mass m* = m₁m₂/(m₁+m₂)) strikes at
-v > 0 with any law of `fem_impact.laws`. SciPy's DOP853 integrates each branch of the law
+v > 0 with any law of `fem_impact.contact.laws`. SciPy's DOP853 integrates each branch of the law
 separately, ending exactly on the law's `branch_switch` roots and on separation (γ back to
 the law's `contact_zero`), so no step straddles a kink of F. The plastic and viscous work
 are integrated as two extra states from `power_split`, which the tests compare with the
@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fem_impact import laws
-from fem_impact.contact import hertz_contact_time
+from fem_impact.contact import laws
+from fem_impact.contact.hertz import hertz_contact_time
 
 _MAX_SEGMENTS = 20          # branches per impact: Thornton has at most 3, viscous laws 1–3
 
@@ -135,8 +135,8 @@ def thornton_sweep(params, mass, ratios, rtol=1e-13) -> list:
 
 def viscous_relation_error(law, restitution) -> float:
     """e the law really gives minus the target e its published relation was built for
-    (`fem_impact.laws.parameters.relation_error`); independent of K, m and v."""
-    from fem_impact.laws.parameters import relation_error
+    (`fem_impact.contact.parameters.relation_error`); independent of K, m and v."""
+    from fem_impact.contact.parameters import relation_error
 
     return relation_error(law, restitution)
 
@@ -159,7 +159,7 @@ def main():
     for e in (0.5, 0.6, 0.7, 0.8, 0.9, 0.95, 0.99):
         print(f"  {e:8.2f}   {e + viscous_relation_error(laws.HUNT_CROSSLEY, e):13.5f}"
               f"   {e + viscous_relation_error(laws.LANKARANI_NIKRAVESH, e):19.5f}")
-    from fem_impact.contact import effective_modulus
+    from fem_impact.contact.hertz import effective_modulus
 
     params = laws.thornton_parameters(0.01, float(effective_modulus(2.1e11, 0.3, math.inf, 0.3)),
                                       1.6e9)
@@ -192,8 +192,8 @@ def paper_sphere_table(velocities=(0.01, 0.1, 1.0, 2.0, 10.0)):
     """Rows (name, K, v_y, [e closed form at each v], v where e = 0.58) for PAPER_SPHERES."""
     from scipy.optimize import brentq
 
-    from fem_impact.contact import effective_modulus
-    from fem_impact.laws import thornton
+    from fem_impact.contact.hertz import effective_modulus
+    from fem_impact.contact import thornton
 
     rows = []
     for name, radius, e1, nu1, e2, nu2, mass, sigma_y in PAPER_SPHERES:

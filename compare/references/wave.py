@@ -50,7 +50,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from fem_impact.compare.references.problems import AxialImpact
-from fem_impact.contact import hertz_energy, hertz_force, hertz_peak_indentation
+from fem_impact.contact.hertz import hertz_energy, hertz_force, hertz_peak_indentation
 
 
 @dataclass(frozen=True)

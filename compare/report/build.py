@@ -26,8 +26,8 @@ import sys
 import time
 from pathlib import Path
 
-from fem_impact.atomic import follow_link, temp_dir_beside
-from fem_impact.stop_signals import stop_signals_raise
+from fem_impact.outputs.atomic import follow_link, temp_dir_beside
+from fem_impact.outputs.stop_signals import stop_signals_raise
 from fem_impact.compare.convergence.runs import RunCache
 from fem_impact.compare.progress import Progress
 from fem_impact.compare.report.context import versions

@@ -75,7 +75,7 @@ def run_report(args) -> int:
     except ValueError as exc:
         return _error("--out", str(exc))
     if args.cache:
-        from fem_impact.atomic import check_output_file
+        from fem_impact.outputs.atomic import check_output_file
         try:
             check_output_file(args.cache, "--cache")
         except SceneError as exc:

@@ -1,6 +1,6 @@
 """Time histories for the report, extended past the end of a run by free flight.
 
-A run stops once the bodies are separated for good (`fem_impact.separation`), a fraction
+A run stops once the bodies are separated for good (`fem_impact.solvers.separation`), a fraction
 of a millisecond after the impact; the paper's Figs. 7, 8, 11, 12 show the motion for
 longer. After that instant no contact force can act again, so the motion is continued by
 integrating the same equations (`system.rhs` with every contact inactive) with DOP853 at
@@ -15,7 +15,7 @@ import base64
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from fem_impact.time_history import History, history
+from fem_impact.results.history import History, history
 from fem_impact.simulation import absolute_tolerances, time_scales
 
 

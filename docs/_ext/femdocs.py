@@ -4,8 +4,8 @@ A page holds a marker comment, invisible on GitHub, that the build replaces with
 Markdown made from the code that the program itself runs:
 
 * `<!-- generated: scene-reference -->`: the scene-file fields, table by table, from
-  `fem_impact.scene_schema` (what the validators accept), with the ranges of
-  `fem_impact.fields` and the accepted names from the tuples the validators check against;
+  `fem_impact.scene.schema` (what the validators accept), with the ranges of
+  `fem_impact.scene.fields` and the accepted names from the tuples the validators check against;
 * `<!-- generated: cli-reference -->`: every command's usage and options, from the argparse
   parser of `fem_impact.cli.build_parser`, plugin commands (`modes`, `report`) included;
 * docstrings that are plain text rather than reStructuredText (most of the project's) are
@@ -45,7 +45,7 @@ def _cell(text: str) -> str:
 
 
 def _limits(field) -> str:
-    from fem_impact import fields
+    from fem_impact.scene import fields
     parts = []
     if field.limits:
         low, high = getattr(fields, field.limits)
@@ -57,13 +57,13 @@ def _limits(field) -> str:
 
 def _constants(text: str) -> str:
     """Named limits in a meaning (MAX_MODES, GRAVITY_MAX, ...) replaced by their values."""
-    from fem_impact import fields
+    from fem_impact.scene import fields
     return re.sub(r"\b(MAX_[A-Z_]+|[A-Z][A-Z_]*_MAX)\b", lambda m: f"{getattr(fields, m[1]):g}", text)
 
 
 def scene_reference() -> str:
-    """Markdown tables of every scene-file field (fem_impact.scene_schema)."""
-    from fem_impact import scene_schema
+    """Markdown tables of every scene-file field (fem_impact.scene.schema)."""
+    from fem_impact.scene import schema as scene_schema
     out = []
     for heading, what, table in scene_schema.TABLES:
         title = f"`[{heading}]`" if heading else "Top level"

@@ -15,7 +15,7 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-from fem_impact.atomic import atomic_path, write_text
+from fem_impact.outputs.atomic import atomic_path, write_text
 from fem_impact.errors import SceneError
 from fem_impact.sweeps import store
 from fem_impact.sweeps.table import typed_columns

@@ -19,7 +19,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from fem_impact.atomic import atomic_path
+from fem_impact.outputs.atomic import atomic_path
 from fem_impact.sweeps.api import sweep
 from fem_impact.sweeps.run import base_scene
 

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fem_impact.errors import SceneError
-from fem_impact.fields import clip
+from fem_impact.scene.fields import clip
 from fem_impact.sweeps import store
 from fem_impact.sweeps.backends import open_backend
 from fem_impact.sweeps.lock import locked
@@ -57,7 +57,7 @@ class SweepInterrupted(KeyboardInterrupt):
 
 def base_scene(scene, overrides) -> BaseScene:
     """The scene's table with `overrides` applied, validated once (bad --set: SceneError)."""
-    from fem_impact.scene_io import apply_overrides, read_scene_table, scene_from_table
+    from fem_impact.scene.loading import apply_overrides, read_scene_table, scene_from_table
     if isinstance(scene, dict):
         table, source, name = scene, "table", str(scene.get("name", "scene"))
     else:
@@ -70,7 +70,7 @@ def base_scene(scene, overrides) -> BaseScene:
 def check_points(base: BaseScene, plan):
     """A misspelt path makes every point invalid: refuse when no point is a valid scene.
     (A point that is invalid on its own is stored as an error, like a failed run.)"""
-    from fem_impact.scene_io import apply_overrides, scene_from_table
+    from fem_impact.scene.loading import apply_overrides, scene_from_table
     first = None
     for values in plan.points:
         try:
@@ -218,11 +218,12 @@ def _compile_for(base, points, progress) -> bool:
     is compiled (or loaded from the disk cache) here first, so the workers only load it: a
     linear scene's core always ("auto" runs it compiled; seconds, once), a nonlinear
     scene's time loop from COMPILE_FROM_POINTS points on (minutes, once)."""
-    from fem_impact.kernel import jit
+    from fem_impact.simulation import warm_up
+    from fem_impact.solvers.kernel import jit
     if points == 0 or not jit.numba_available():
         return False
     if _is_linear(base):
-        jit.warm_up()
+        warm_up()
         return False
     if points < COMPILE_FROM_POINTS:
         return False
@@ -230,15 +231,15 @@ def _compile_for(base, points, progress) -> bool:
         print(f"fem-impact sweep: compiling the modal kernel's nonlinear loop once (about "
               f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
               file=sys.stderr, flush=True)
-    jit.warm_up(nonlinear=True)
+    warm_up(nonlinear=True)
     return True
 
 
 def _is_linear(base) -> bool:
     """Whether the sweep's base scene is linear (docs/kernel.md §1)."""
-    from fem_impact.kernel.form import is_linear
-    from fem_impact.scene_io import scene_from_table
-    from fem_impact.system import build_system
+    from fem_impact.solvers.kernel.form import is_linear
+    from fem_impact.scene.loading import scene_from_table
+    from fem_impact.model.system import build_system
     return is_linear(build_system(scene_from_table(base.table, base.source, base.name)))
 
 

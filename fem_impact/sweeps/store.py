@@ -6,7 +6,7 @@ which computes that point again. So is a row that cannot be read (bytes that are
 UTF-8, a wrong number of cells, a result that is not a number, an unknown status), with
 one line on stderr; the file is rewritten only once every line was read and checked.
 Files rewritten whole (the sorted table at the end, sweep.toml, results.parquet) go
-through `fem_impact.atomic` (a temporary file in the same folder, os.replace, the old
+through `fem_impact.outputs.atomic` (a temporary file in the same folder, os.replace, the old
 file's mode kept), so a reader never sees half of one. One sweep at a time holds the
 folder (`sweeps.lock`). docs/outputs.md.
 """
@@ -20,7 +20,7 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from fem_impact.atomic import atomic_path, check_output_file, file_kind, follow_link, write_text
+from fem_impact.outputs.atomic import atomic_path, check_output_file, file_kind, follow_link, write_text
 from fem_impact.errors import SceneError
 from fem_impact.sweeps.table import result_value
 from fem_impact.sweeps.text import toml_document
@@ -57,7 +57,7 @@ def software_versions() -> dict:
 
 
 def replace_text(path: Path, text: str):
-    """Write `text` to `path` atomically, keeping its mode (fem_impact.atomic)."""
+    """Write `text` to `path` atomically, keeping its mode (fem_impact.outputs.atomic)."""
     write_text(path, text, "--out")
 
 

@@ -33,7 +33,7 @@ class BaseScene:
 def simulate_point(base: BaseScene, paths, values) -> dict:
     """One point's row (RESULT_FIELDS, status, message); a failure is a row too."""
     from fem_impact import simulate      # the package's (the benchmark replaces it there)
-    from fem_impact.scene_io import apply_overrides, scene_from_table
+    from fem_impact.scene.loading import apply_overrides, scene_from_table
     try:
         scene = scene_from_table(apply_overrides(base.table, list(zip(paths, values))),
                                  base.source, base.name)
@@ -58,7 +58,7 @@ def run_batch(base: BaseScene, paths, batch, compiled=False) -> tuple[list, floa
     """Rows of `batch` [(index, values), ...] as [(index, row), ...], and the seconds the
     batch took here (the parent sizes its next batches from it)."""
     from threadpoolctl import threadpool_limits
-    from fem_impact.kernel.jit import enable
+    from fem_impact.solvers.kernel.jit import enable
     start = time.perf_counter()
     if compiled:
         enable()

@@ -64,7 +64,7 @@ def test_theory_benchmark_quick_prints_its_sections():
 
 
 def test_modes_command_on_a_scene_under_timoshenko(tmp_path):
-    from fem_impact.scene_text import builtin_scene_text
+    from fem_impact.scene.text import builtin_scene_text
     text = builtin_scene_text("transverse-free").replace(
         "[bodies.beam]", '[bodies.beam]\ntheory = "timoshenko"')
     path = tmp_path / "thick.toml"

@@ -15,7 +15,7 @@ import sys
 
 import pytest
 
-from fem_impact.kernel import jit
+from fem_impact.solvers.kernel import jit
 
 pytestmark = pytest.mark.example
 
@@ -75,7 +75,7 @@ NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~3
 @pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
 @pytest.mark.skipif(os.environ.get("FEM_IMPACT_TEST_NONLINEAR_JIT") != "1" and not jit.cache_is_warm("nonlinear"),
                     reason="the nonlinear loop compiles in minutes: set FEM_IMPACT_TEST_NONLINEAR_JIT=1 "
-                           "(CI does) or compile it first (python -m fem_impact.kernel.jit --nonlinear)")
+                           "(CI does) or compile it first (fem-impact compile --nonlinear)")
 def test_compiled_nonlinear_loop_matches_the_interpreted_one():
     compare_in_a_child(NONLINEAR_CASES, NONLINEAR_TIMEOUT, linear=False)
     assert jit.cache_is_warm("nonlinear")

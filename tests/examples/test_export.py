@@ -13,7 +13,7 @@ import fem_impact.modal as modal
 from fem_impact.compare.export import vtk as export
 from fem_impact.compare.export.vtk import read_pvd, write_impact_vtk, write_modes_vtu
 from fem_impact.errors import SceneError
-from fem_impact.time_history import sample_times
+from fem_impact.results.history import sample_times
 
 pytestmark = pytest.mark.example
 CLI = [sys.executable, "-m", "fem_impact.cli"]

@@ -235,7 +235,7 @@ def test_latin_hypercube_sweep_is_stored_and_plotted_as_a_scatter(tmp_path):
 
 def test_paper_maps_vary_the_field_that_sets_the_impact_velocity():
     from fem_impact.sweeps.paper_maps import impact_velocity_field, restitution_maps
-    from fem_impact.scene_io import read_scene_table
+    from fem_impact.scene.loading import read_scene_table
     assert impact_velocity_field(read_scene_table("axial-rigid")[0]) == ("bodies.striker.velocity.0", 1.0)
     assert impact_velocity_field(read_scene_table("free-beam")[0]) == ("bodies.striker.velocity.1", -1.0)
     assert impact_velocity_field(read_scene_table("transverse-free")[0]) == \

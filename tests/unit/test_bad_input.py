@@ -5,9 +5,11 @@ import itertools
 
 import pytest
 
-from fem_impact import SceneError, fields, load_scene
+from fem_impact import SceneError, load_scene
+
+from fem_impact.scene import fields
 from fem_impact.cli import main
-from fem_impact.contact import hertz_stiffness
+from fem_impact.contact.hertz import hertz_stiffness
 
 LONG = 200_000                                     # elements of an absurd array
 
@@ -142,7 +144,7 @@ def test_table_names_are_bounded_and_dotless(tmp_path):
 
 def _builtin_text(name):
     from importlib import resources
-    return (resources.files("fem_impact.scenes") / f"{name}.toml").read_text()
+    return (resources.files("fem_impact.scene.builtin") / f"{name}.toml").read_text()
 
 
 @pytest.mark.parametrize("argv, words", [

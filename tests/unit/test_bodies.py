@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fem_impact import load_scene
-from fem_impact.bodies import flexible_model
+from fem_impact.model.bodies import flexible_model
 from fem_impact.modal import gauss_rule
 
 

@@ -10,7 +10,7 @@ import os
 
 import pytest
 
-from fem_impact.kernel import cache_heal, jit
+from fem_impact.solvers.kernel import cache_heal, jit
 
 pytestmark = [pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed"),
               pytest.mark.timeout(60)]
@@ -84,7 +84,7 @@ def test_a_readable_cache_is_left_alone_and_errors_of_the_code_propagate(cached)
 def test_the_kernel_entries_are_guarded(monkeypatch):
     """`compiled_entry` and `compiled_function` wrap what they compile without compiling it
     (numba compiles lazily)."""
-    from fem_impact.kernel import basis
+    from fem_impact.solvers.kernel import basis
     monkeypatch.setattr(jit, "_COMPILED", {})
     for kind in ("linear", "nonlinear"):
         entry = jit.compiled_entry(kind)

@@ -1,10 +1,10 @@
-"""ASCII fallback for consoles that cannot encode the symbols (docs: fem_impact/console.py)."""
+"""ASCII fallback for consoles that cannot encode the symbols (docs: fem_impact/cli/console.py)."""
 
 import io
 
 import pytest
 
-from fem_impact.console import ascii_name, console_text, emit, guard_streams
+from fem_impact.cli.console import ascii_name, console_text, emit, guard_streams
 
 
 @pytest.mark.parametrize("text, expected", [

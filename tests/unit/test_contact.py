@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from fem_impact.contact import (effective_modulus, hertz_energy, hertz_force, hertz_force_slope,
+from fem_impact.contact.hertz import (effective_modulus, hertz_energy, hertz_force, hertz_force_slope,
                                 hertz_stiffness)
-from fem_impact.scene_io import load_scene
+from fem_impact.scene.loading import load_scene
 
 
 def test_force_is_energy_gradient_and_zero_when_apart():

@@ -1,13 +1,13 @@
-"""Contact laws (fem_impact.laws): force, derivatives, clipping, memory, energy functions."""
+"""Contact laws (fem_impact.contact.laws): force, derivatives, clipping, memory, energy functions."""
 
 import math
 
 import numpy as np
 import pytest
 
-from fem_impact import laws
-from fem_impact.contact import effective_modulus, hertz_force, hertz_force_slope
-from fem_impact.laws import thornton, viscous
+from fem_impact.contact import laws
+from fem_impact.contact.hertz import effective_modulus, hertz_force, hertz_force_slope
+from fem_impact.contact import thornton, viscous
 
 K = 1.3e10                        # N/m^1.5, a steel sphere of R = 1 cm on steel
 E_STAR = float(effective_modulus(2.1e11, 0.3, 2.1e11, 0.3))

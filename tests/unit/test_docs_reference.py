@@ -1,5 +1,5 @@
 """The documentation's generated references hold what the code accepts: the scene-file
-reference every field the validators read (fem_impact.scene_schema), with the ranges they
+reference every field the validators read (fem_impact.scene.schema), with the ranges they
 check; the CLI reference every option of every parser (docs/_ext/femdocs.py)."""
 
 import re
@@ -8,10 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from fem_impact import fields, scene_schema
+from fem_impact.scene import fields
+
+from fem_impact.scene import schema as scene_schema
 from fem_impact.cli import build_parser
 from fem_impact.errors import SceneError
-from fem_impact.scene import EFFECTS
+from fem_impact.scene.description import EFFECTS
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "docs" / "_ext"))
@@ -23,7 +25,7 @@ ALL_FIELDS = set().union(*(scene_schema.keys(table) for _, _, table in scene_sch
 def test_every_field_the_validators_read_is_in_the_schema():
     """A key read as t.get("X"), t["X"] or "X" in t by the validators is documented."""
     read = set()
-    for module in ("fem_impact/scene_io.py", "fem_impact/laws/parameters.py"):
+    for module in ("fem_impact/scene/loading.py", "fem_impact/contact/parameters.py"):
         text = (ROOT / module).read_text(encoding="utf-8")
         read |= set(re.findall(r'\bt(?:able)?\.get\("(\w+)"', text))
         read |= set(re.findall(r'\bt\["(\w+)"\]', text))
@@ -34,7 +36,7 @@ def test_every_field_the_validators_read_is_in_the_schema():
 
 
 def test_a_field_missing_from_the_schema_is_refused(monkeypatch):
-    from fem_impact import scene_io
+    from fem_impact.scene import loading as scene_io
     monkeypatch.setattr(scene_io, "_CONTACT_KEYS", scene_io._CONTACT_KEYS - {"surface"})
     with pytest.raises(SceneError, match="contacts.impact.surface"):
         scene_io.load_scene("axial-free", 'contacts.impact.surface="point"')

@@ -3,7 +3,7 @@
 import pytest
 
 import fem_impact
-from fem_impact.system import build_system
+from fem_impact.model.system import build_system
 
 
 def effects(name, overrides=()):

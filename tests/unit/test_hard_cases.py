@@ -58,5 +58,5 @@ def test_a_diverging_trial_state_is_not_a_traceback():
     """A spinning beam with axial modes at ζ = 0.5 made DOP853's trial states diverge into
     math.cos(inf), a ValueError traceback; a non-finite θ in the equations is now NaN,
     which the integrators reject (and the kernel stops on, with a clear reason)."""
-    from fem_impact.equations import rotation
+    from fem_impact.model.equations import rotation
     assert all(v != v for v in rotation(float("inf")).ravel())      # NaN, no ValueError

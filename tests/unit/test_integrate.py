@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fem_impact.integrate import integrate
+from fem_impact.solvers.scipy_ivp import integrate
 
 
 def test_contact_start_and_end_located_exactly():

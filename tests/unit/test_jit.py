@@ -2,7 +2,7 @@
 
 import pytest
 
-from fem_impact.kernel import driver, jit, linear
+from fem_impact.solvers.kernel import driver, jit, linear
 
 
 def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypatch):
@@ -58,7 +58,7 @@ def test_the_kernel_locator_files_the_entries_in_the_cache_folder(tmp_path, monk
 def test_the_compiled_sources_are_the_kernels_modules():
     """Every module the compiled entries call is hashed into the cache key (an edit to any
     of them must never load stale machine code)."""
-    import fem_impact.kernel.linear as lin
+    import fem_impact.solvers.kernel.linear as lin
     imported = {v.__module__ for v in vars(lin).values() if callable(v) and hasattr(v, "__module__")}
     imported |= {m.__name__ for m in vars(lin).values() if type(m).__name__ == "module"}
     kernel_modules = {m for m in imported if m.startswith("fem_impact.")}

@@ -5,10 +5,12 @@ import math
 
 import pytest
 
-from fem_impact import SceneError, laws, load_scene
-from fem_impact.contact import effective_modulus
-from fem_impact.laws import thornton, viscous
-from fem_impact.scene_io import scene_from_table
+from fem_impact import SceneError, load_scene
+
+from fem_impact.contact import laws
+from fem_impact.contact.hertz import effective_modulus
+from fem_impact.contact import thornton, viscous
+from fem_impact.scene.loading import scene_from_table
 
 BALL_ON_BAR = {
     "bodies": {

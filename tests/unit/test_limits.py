@@ -17,7 +17,7 @@ import pytest
 import fem_impact
 from fem_impact import SceneError, load_scene
 from fem_impact.cli import main
-from fem_impact.scene_io import scene_from_table
+from fem_impact.scene.loading import scene_from_table
 from fem_impact.sweeps import backends
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -163,9 +163,9 @@ def test_clamped_frame_modes_are_refused_before_the_dense_eigen_solve(monkeypatc
 
 @pytest.mark.parametrize("scene", ["transverse-rigid", "axial-rigid", "free-beam"])
 def test_the_cost_floor_is_a_lower_bound_of_the_form(scene):
-    from fem_impact.kernel.form import build_form
+    from fem_impact.solvers.kernel.form import build_form
     from fem_impact.simulation import cost_floor, estimated_steps, time_scales
-    from fem_impact.system import build_system
+    from fem_impact.model.system import build_system
     loaded = load_scene(scene)
     system = build_system(loaded)
     speed, duration = time_scales(system)
@@ -178,7 +178,7 @@ def test_the_cost_floor_is_a_lower_bound_of_the_form(scene):
 
 
 def test_a_scene_file_beyond_the_size_cap_is_refused_before_parsing(tmp_path):
-    from fem_impact.scene_text import MAX_SCENE_BYTES
+    from fem_impact.scene.text import MAX_SCENE_BYTES
     path = tmp_path / "big.toml"
     path.write_text("[bodies.rod]\nposition = [" + "0.0, " * (MAX_SCENE_BYTES // 5) + "0.0]\n")
     error = _error(path, [])
@@ -186,7 +186,7 @@ def test_a_scene_file_beyond_the_size_cap_is_refused_before_parsing(tmp_path):
 
 
 def test_an_override_beyond_the_size_cap_is_refused():
-    from fem_impact.scene_text import MAX_OVERRIDE_CHARS
+    from fem_impact.scene.text import MAX_OVERRIDE_CHARS
     value = "[" + "1, " * (MAX_OVERRIDE_CHARS // 3) + "1]"
     error = _error("axial-free", [f"bodies.rod.length={value}"])
     assert error.field == "--set bodies.rod.length" and "more than 100000" in str(error)
@@ -205,7 +205,7 @@ def test_an_indentation_that_is_not_small_is_a_warning(run_scene, capsys):
 
 def test_a_radius_and_a_depth_bound_the_indentation():
     """The smallest of R, length and section depth counts; depth √(12 I/A) when smaller."""
-    from fem_impact.validity import contact_dimensions, section_depth
+    from fem_impact.results.validity import contact_dimensions, section_depth
     scene = scene_from_table(BALL_ON_BAR)
     assert contact_dimensions(scene, scene.contacts["impact"]) == {
         "contacts.impact.radius": 0.01, "bodies.bar.length": 1.0,

@@ -1,9 +1,9 @@
-"""Exact modal propagation (fem_impact.kernel.oscillators) against independent quadrature."""
+"""Exact modal propagation (fem_impact.solvers.kernel.oscillators) against independent quadrature."""
 
 import numpy as np
 import pytest
 
-from fem_impact.kernel import oscillators as osc
+from fem_impact.solvers.kernel import oscillators as osc
 
 # a rigid mode, slow modes (Taylor form, ωh ≤ 1) and fast ones (closed form), damped or not:
 # one call mixes both forms, so scratch left by one mode must not leak into the next

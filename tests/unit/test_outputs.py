@@ -15,7 +15,7 @@ import textwrap
 import pytest
 
 from fem_impact import cli
-from fem_impact.atomic import atomic_path, check_output_dir, check_output_file, write_text
+from fem_impact.outputs.atomic import atomic_path, check_output_dir, check_output_file, write_text
 from fem_impact.errors import SceneError
 
 pytestmark = pytest.mark.timeout(60)
@@ -172,7 +172,7 @@ def test_a_signal_during_a_write_leaves_the_old_file_and_no_temporary(tmp_path, 
 def test_a_folder_built_beside_its_target_gets_the_target_mode(tmp_path):
     """Report and VTK folders are built in a hidden folder and renamed into place:
     mkdtemp's 0700 would make a replaced or new folder private."""
-    from fem_impact.atomic import temp_dir_beside
+    from fem_impact.outputs.atomic import temp_dir_beside
     old = os.umask(0o022)
     try:
         new = temp_dir_beside(tmp_path / "absent", ".absent.")

@@ -4,7 +4,7 @@ pairs work, anything else is refused with a message naming `overrides`."""
 import pytest
 
 from fem_impact import SceneError, load_scene
-from fem_impact.scene_text import override_items
+from fem_impact.scene.text import override_items
 
 
 def _count(overrides):

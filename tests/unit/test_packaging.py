@@ -28,7 +28,7 @@ def test_every_code_folder_is_an_installed_package():
             relative = init.parent.relative_to(ROOT / top).parts
             found.add(".".join((name, *relative)))
     assert found <= listed, f"packages missing from pyproject.toml: {sorted(found - listed)}"
-    assert listed <= found | {"fem_impact.scenes", "fem_impact.meshes"}, sorted(listed - found)
+    assert listed <= found | {"fem_impact.scene.builtin", "fem_impact.meshes"}, sorted(listed - found)
 
 
 def test_project_urls_and_licence_metadata():

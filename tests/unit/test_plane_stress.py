@@ -9,7 +9,7 @@ from skfem import Basis, BilinearForm, ElementTriP2, ElementVector, asm
 
 from fem_impact import SceneError, load_scene
 from fem_impact.modal import plane_stress as ps
-from fem_impact.system import build_system
+from fem_impact.model.system import build_system
 
 L, H, T = 0.5, 0.04, 0.01            # m: a small slender strip
 E, RHO, NU = 7.1e10, 2700.0, 0.3
@@ -138,7 +138,7 @@ def test_transverse_contact_on_the_face_and_gyro_when_turning():
     assert system.contacts[0].indentation(system.models, system.q_base) == pytest.approx(0.0, abs=1e-15)
     assert system.layout.side_y[0, 0] == side.material_y
     # the point is on the face, h/2 off the mid-line, in the kernel's equations too
-    from fem_impact.motion import side_point
+    from fem_impact.model.motion import side_point
     point, _ = side_point(system.layout, 0, 0, system.q_base)
     assert np.allclose(point, [side.material, h / 2], rtol=0, atol=1e-15)
 
@@ -164,7 +164,7 @@ def test_bad_plane_stress_fields(override, field, message):
 
 def test_run_lists_the_plane_stress_modes_and_the_midline_moves():
     from fem_impact import history, simulate
-    from fem_impact.time_history import body_field
+    from fem_impact.results.history import body_field
     result = simulate(load_scene("axial-free", PLANE))
     (entry,) = result.to_dict()["modes"]["rod"]
     assert entry["theory"] == "plane-stress" and entry["count"] == 12 and entry["family"] == "bar-free-free"

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fem_impact.restitution import effective_mass, kinetic_energy_loss, rigid_impulse
+from fem_impact.results.restitution import effective_mass, kinetic_energy_loss, rigid_impulse
 
 M = np.diag([2.0, 2.0, 0.0, 3.0, 3.0, 0.5])[[0, 1, 3, 4, 5]][:, [0, 1, 3, 4, 5]]
 # body i: point mass at the origin (vx, vy); body j: (vx, vy, ω) struck at r = (0, 0.2)

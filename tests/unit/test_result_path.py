@@ -63,7 +63,7 @@ def test_the_comparison_sees_a_change_at_the_tolerance():
 def test_an_analytic_line_body_is_modelled_once_read_only_and_anew_when_it_changes():
     from dataclasses import replace
 
-    from fem_impact.bodies import flexible_model
+    from fem_impact.model.bodies import flexible_model
     rod = fem_impact.load_scene("axial-free").bodies["rod"]
     model = flexible_model(rod)
     assert flexible_model(fem_impact.load_scene("axial-free").bodies["rod"]) is model

@@ -4,7 +4,7 @@ import pytest
 
 import fem_impact
 from fem_impact import SceneError, load_scene
-from fem_impact.contact import hertz_stiffness
+from fem_impact.contact.hertz import hertz_stiffness
 
 BUILTINS = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
 

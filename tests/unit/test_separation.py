@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from fem_impact import load_scene
-from fem_impact.bodies import flexible_model
-from fem_impact.separation import deviation_shapes
+from fem_impact.model.bodies import flexible_model
+from fem_impact.solvers.separation import deviation_shapes
 
 
 def test_free_modes_are_pure_deviation():

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fem_impact.errors import SceneError
-from fem_impact.scene_io import read_scene_table
+from fem_impact.scene.loading import read_scene_table
 from fem_impact.sweeps import store
 from fem_impact.sweeps.maps import axis_label, map_csv_text, regular_grid
 from fem_impact.sweeps.progress import Bar, Lines, Quiet, reporter

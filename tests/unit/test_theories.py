@@ -8,12 +8,10 @@ import numpy as np
 import pytest
 
 from fem_impact import SceneError, load_scene, simulate
-from fem_impact.bodies import flexible_model
+from fem_impact.model.bodies import flexible_model
 from fem_impact.modal.modeset import gauss_rule
 from fem_impact.modal.timoshenko import max_wavenumber, shear_coefficient
-from fem_impact import theories
-
-
+from fem_impact.scene import theories
 def test_defaults_follow_the_mode_family():
     assert load_scene("axial-free").bodies["rod"].theory == "bar"
     assert load_scene("transverse-free").bodies["beam"].theory == "euler-bernoulli"
@@ -47,7 +45,7 @@ def test_a_theory_without_a_builder_is_refused(monkeypatch):
 
 
 def test_plane_stress_plugs_in_with_one_line():
-    from fem_impact.plane_stress import plane_stress_model
+    from fem_impact.model.plane_stress import plane_stress_model
     scene = load_scene("transverse-free", {"bodies.beam.theory": "plane-stress"})
     assert scene.bodies["beam"].theory == "plane-stress"
     assert theories.builder("plane-stress") is plane_stress_model

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import fem_impact
-from fem_impact.atomic import atomic_path, check_output_file
+from fem_impact.outputs.atomic import atomic_path, check_output_file
 from fem_impact.errors import SceneError
-from fem_impact.timeseries import check_plot_path, history_table, plot_history, write_csv
+from fem_impact.outputs.history_files import check_plot_path, history_table, plot_history, write_csv
 
 AXIAL = ("axial-rigid", ("bodies.rod.modes.count=4",))
 
@@ -21,7 +21,7 @@ def axial(run_scene):
 
 
 def test_history_is_exported_whatever_was_imported_first():
-    import fem_impact.time_history  # noqa: F401  (a submodule of another name cannot shadow it)
+    import fem_impact.results.history  # noqa: F401  (a submodule of another name cannot shadow it)
     assert "history" in fem_impact.__all__
     assert callable(fem_impact.history) and fem_impact.history.__name__ == "history"
 

@@ -1,4 +1,4 @@
-"""Results say when to distrust them (fem_impact.trust), and --strict turns that into exit 3."""
+"""Results say when to distrust them (fem_impact.results.trust), and --strict turns that into exit 3."""
 
 import json
 
@@ -6,8 +6,8 @@ import pytest
 
 import fem_impact
 from fem_impact.cli import main
-from fem_impact.system import build_system
-from fem_impact.trust import modes_needed, result_warnings
+from fem_impact.model.system import build_system
+from fem_impact.results.trust import modes_needed, result_warnings
 
 
 @pytest.mark.parametrize("scene", ["axial-free", "axial-rigid", "transverse-free", "transverse-rigid",

@@ -9,8 +9,8 @@ the number of steps. Energy is kept to ~rtol·steps; 1e-6 leaves two to three de
 import numpy as np
 import pytest
 
-from fem_impact.time_history import history
-from fem_impact.restitution import kinetic_energy_loss, rigid_impulse, rigid_model
+from fem_impact.results.history import history
+from fem_impact.results.restitution import kinetic_energy_loss, rigid_impulse, rigid_model
 
 pytestmark = pytest.mark.validation
 ELASTIC = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")

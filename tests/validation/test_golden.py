@@ -3,7 +3,7 @@
 The goldens are e and every body's post-impact rigid-body-equivalent [V_x, V_y, ω] at the
 scene's default settings, computed once by DOP853 at rtol 1e-12 (`python tools/make_golden.py`
 writes the file and records the command and commit). Unlike the live kernel-against-DOP853
-checks (tests/validation/test_kernel.py), which share fem_impact/equations.py with their
+checks (tests/validation/test_kernel.py), which share fem_impact/model/equations.py with their
 reference, a frozen value also catches a slip that moves both methods alike: any change of
 the physics shows here, and the file must then be regenerated on purpose.
 
@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fem_impact.scene_text import builtin_scenes
+from fem_impact.scene.text import builtin_scenes
 
 pytestmark = pytest.mark.validation
 GOLDEN = json.loads((Path(__file__).parent / "golden.json").read_text(encoding="utf-8"))

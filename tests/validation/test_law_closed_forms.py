@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from scipy.special import beta
 
-from fem_impact import laws
+from fem_impact.contact import laws
 from fem_impact.compare.references import sdof
-from fem_impact.contact import effective_modulus, hertz_stiffness
-from fem_impact.laws import thornton, viscous
+from fem_impact.contact.hertz import effective_modulus, hertz_stiffness
+from fem_impact.contact import thornton, viscous
 
 pytestmark = pytest.mark.validation
 

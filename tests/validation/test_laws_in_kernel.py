@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import fem_impact
-from fem_impact import laws
+from fem_impact.contact import laws
 from fem_impact.compare.references.sdof import rigid_impact
 
 pytestmark = pytest.mark.validation
@@ -28,7 +28,7 @@ def _ball(law_fields, speed):
              "contacts": {"impact": {"bodies": ["ball", "ground"], "normal": [1.0, 0.0],
                                      "radius": 0.01, **law_fields}},
              "solver": {"rtol": 1e-8}}
-    from fem_impact.scene_io import scene_from_table
+    from fem_impact.scene.loading import scene_from_table
     return scene_from_table(table, "test", "ball")
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.optimize import curve_fit
 
-from fem_impact.time_history import history
+from fem_impact.results.history import history
 from fem_impact.modal import analytic_modes
 
 pytestmark = pytest.mark.validation

@@ -45,7 +45,7 @@ def test_recontacts_counted_like_the_full_fe_model(run_scene, position, interval
 @pytest.mark.parametrize("position, intervals", [(0.24, 3), (0.15, 2)])
 def test_scipy_methods_see_the_same_recontacts(run_scene, position, intervals):
     """DOP853 has its own "separated for good" test (a Cauchy–Schwarz bound on the
-    vibration, fem_impact/separation.py): it must not end the run before a re-contact.
+    vibration, fem_impact/solvers/separation.py): it must not end the run before a re-contact.
     Same intervals as the kernel, e within 1e-7 (both at their default tolerances: the
     kernel within ≤ 1e-8 of DOP853 at 1e-12 on the built-in scenes, DOP853 at 1e-9 likewise)."""
     overrides = (f"contacts.impact.position={position}", "bodies.beam.modes.count=20")

@@ -2,7 +2,7 @@
 
 SciPy integrates the dissipated work as an extra state, ∫ Σ c_j q̇_j² dt
 (`System.dissipation_rate`); the kernel accumulates it by its own quadrature
-(fem_impact/kernel/collocation.py), and the ledger's loss comes from neither: it is the
+(fem_impact/solvers/kernel/collocation.py), and the ledger's loss comes from neither: it is the
 initial energy minus what the states hold at the last separation (rigid-equivalent kinetic,
 vibration, contact). Three checks:
 

@@ -1,9 +1,9 @@
 """"Separated for good" is never declared while a later contact is still possible.
 
-Both methods stop a run with a certificate: SciPy's (fem_impact/separation.py) once every
+Both methods stop a run with a certificate: SciPy's (fem_impact/solvers/separation.py) once every
 gap exceeds 2 × 1.2 × a Cauchy–Schwarz bound B on the vibration's normal deviation while
 the rigid-equivalent motion separates (2B: the deviation may swing from +B now to −B later;
-1.2: margin); the kernel's (fem_impact/kernel/flight.py) once γ_rig + B_k < 0.
+1.2: margin); the kernel's (fem_impact/solvers/kernel/flight.py) once γ_rig + B_k < 0.
 
 The scene (tests/validation/scenes/rod-and-follower.toml): axial-free with a follower, a
 0.2 kg mass 30 µm beyond the rod's far end moving away at 0.16 m/s, faster than the rod's
@@ -26,8 +26,8 @@ import pytest
 
 import fem_impact
 from fem_impact import simulation
-from fem_impact.integrate import integrate
-from fem_impact.system import build_system
+from fem_impact.solvers.scipy_ivp import integrate
+from fem_impact.model.system import build_system
 
 pytestmark = pytest.mark.validation
 SCENE = Path(__file__).parent / "scenes" / "rod-and-follower.toml"

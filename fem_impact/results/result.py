@@ -1,0 +1,220 @@
+"""The result of a run: e, post-impact state, contact figures, energy balance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fem_impact.model.bodies import FlexibleModel
+from fem_impact.contact.hertz import hertz_force
+from fem_impact.results.restitution import (kinematic_restitution, normal_relative_velocity,
+                                    rigid_model, rigid_velocities)
+from fem_impact.results import diagnostics
+from fem_impact.results.trust import result_warnings
+from fem_impact.results.rigid_equivalent import (body_momenta, energy_balance, reference_point_velocity,
+                                         rigid_equivalent_velocities)
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    scene: str
+    e: float
+    e_reference_velocities: float
+    contacts: dict                   # per contact: e, intervals, peak force ...
+    bodies: dict                     # per body: velocities before/after
+    energy: dict                     # final energy terms, J, and the initial total
+    energy_error: float
+    conservation: dict
+    effects: tuple
+    effects_omitted: tuple
+    modes: dict
+    solver: dict
+    wall_time_s: float
+    system: object = field(repr=False, compare=False)
+    trajectory: object = field(repr=False, compare=False)
+    impact_index: int = 0
+    warnings: tuple = ()             # reasons to distrust the result (fem_impact.results.trust)
+    ledger: dict = field(default_factory=dict)   # where the impact's energy went (loss_ledger)
+
+    @property
+    def main_contact(self):
+        return self.contacts[self.system.contacts[self.impact_index].name]
+
+    def to_dict(self) -> dict:
+        main = self.main_contact
+        return {
+            "scene": self.scene, "e": self.e,
+            "e_reference_velocities": self.e_reference_velocities,
+            "impacts": main["intervals_count"],
+            "contact_duration_s": main["duration_s"],
+            "peak_force_N": main["peak_force_N"],
+            "peak_indentation_m": main["peak_indentation_m"],
+            "energy_error": self.energy_error,
+            "energy": self.energy, "conservation": self.conservation,
+            "effects": list(self.effects), "effects_omitted": list(self.effects_omitted),
+            "modes": self.modes, "bodies": self.bodies, "contacts": self.contacts,
+            "solver": self.solver, "wall_time_s": self.wall_time_s,
+            "warnings": list(self.warnings), "energy_ledger": self.ledger,
+        }
+
+
+def _intervals(traj, k, initially):
+    starts = [0.0] if initially[k] else []
+    ends = []
+    for t, idx, direction, _ in traj.events:
+        if idx == k:
+            (starts if direction > 0 else ends).append(t)
+    return [[s, ends[j] if j < len(ends) else None] for j, s in enumerate(starts)]
+
+
+def _state_at(traj, t):
+    for te, _, _, y in traj.events:
+        if te == t:
+            return y
+    return traj.states[0] if t == 0.0 else traj.sample([t])[0]
+
+
+def _peaks(system, traj, k):
+    """Peak indentation (m) and force (N): the kernel's own force representation, or the
+    largest indentation on the SciPy path's dense output (`Trajectory.peak_indentation`)."""
+    if hasattr(traj, "peaks"):
+        return traj.peaks(k)
+    contact = system.contacts[k]
+    peak = traj.peak_indentation(k, lambda y: contact.indentation(system.models, system.full(y)[0]))
+    return peak, float(hertz_force(peak, contact.stiffness))
+
+
+class _Velocities(dict):
+    """The bodies' rigid-equivalent velocities at states of the run, by time (s), each
+    evaluated once: the contacts and the bodies read the same ones."""
+
+    def __init__(self, system, traj):
+        super().__init__()
+        self.system, self.traj = system, traj
+
+    def __missing__(self, t):
+        q, qd = self.system.full(_state_at(self.traj, t))
+        self[t] = rigid_equivalent_velocities(self.system, q, qd)
+        return self[t]
+
+
+def _contact_summary(system, traj, k, initially, velocities, velocities_after):
+    intervals = _intervals(traj, k, initially)
+    if not intervals:
+        return None
+    y_first = _state_at(traj, intervals[0][0])
+    q1, qd1 = system.full(y_first)
+    model = rigid_model(system, k, q1)
+    before = rigid_velocities(system, model, q1, qd1, velocities[intervals[0][0]])
+    after = rigid_velocities(system, model, None, None, velocities_after)
+    last = [iv[1] for iv in intervals if iv[1] is not None]
+    e_ref = None
+    if last:
+        q_s, qd_s = system.full(_state_at(traj, last[-1]))
+        e_ref = -_reference_normal_velocity(system, k, q1, q_s, qd_s) / normal_relative_velocity(model, before)
+    indentation, force = _peaks(system, traj, k)
+    closed = [iv for iv in intervals if iv[1] is not None]
+    return {
+        "e": kinematic_restitution(model, before, after),
+        "e_reference_velocities": e_ref,
+        "intervals": intervals, "intervals_count": len(intervals),
+        "duration_s": (closed[-1][1] - intervals[0][0]) if closed else None,
+        "time_in_contact_s": sum(iv[1] - iv[0] for iv in closed),
+        "peak_force_N": force, "peak_indentation_m": indentation,
+        "normal_velocity_before": normal_relative_velocity(model, before),
+        "normal_velocity_after": normal_relative_velocity(model, after),
+        "rigid_model": {"labels": list(model.labels), "velocity_before": before.tolist(),
+                        "velocity_after": after.tolist()},
+    }
+
+
+def _reference_normal_velocity(system, k, q_impact, q, qd):
+    """n·(v_B − v_A) with both points moving rigidly with their frames (reference velocities)."""
+    contact = system.contacts[k]
+    v = []
+    for side in (contact.a, contact.b):
+        v.append(np.zeros(2) if side.body is None else
+                 reference_point_velocity(system, side.body, q, qd, side.material or 0.0,
+                                          side.material_y))
+    return float(contact.normal(q_impact) @ (v[1] - v[0]))
+
+
+def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
+    """Post-impact values are read at the last separation (right after the impact, as the
+    rigid model needs them); the run goes on only to exclude re-contacts."""
+    y_end = traj.states[-1]
+    separations = [e for e in traj.events if e[2] < 0]
+    y_after = separations[-1][3] if separations else y_end
+    velocities = _Velocities(system, traj)
+    momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's
+    velocities_after = rigid_equivalent_velocities(system, None, None, momenta_after)
+    contacts = {}
+    for k, c in enumerate(system.contacts):
+        summary = _contact_summary(system, traj, k, initially, velocities, velocities_after)
+        if summary is not None:
+            contacts[c.name] = summary
+    names = [c.name for c in system.contacts]
+    main = "impact" if "impact" in contacts else next(iter(contacts))
+    t_first = contacts[main]["intervals"][0][0]
+    last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
+    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else system.full(y_after)
+    drift = diagnostics.frame_drifts(system, traj.states)
+    bodies = {name: {
+        "velocity_before": velocities[t_first][i].tolist(),
+        "velocity_after": velocities_after[i].tolist(),
+        "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
+        "frame_drift_rad": drift[name],
+    } for i, name in enumerate(system.names)}
+    # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
+    # gravity potential's arbitrary origin does not scale the error
+    ledger = getattr(traj, "ledger", None)
+    momenta = diagnostics.StateMomenta(system, traj.states)     # shared, where per state
+    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger, momenta)
+    final = energy_balance(system, y_end, None if ledger is None else
+                           (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
+    final["initial_total"] = float(energies[0])
+    modes = {m.name: m.mode_summary() for m in system.models if isinstance(m, FlexibleModel)}
+    scene = system.scene
+    energy_error = float(np.max(np.abs(energies - energies[0])) / scale)
+    return SimulationResult(
+        scene=scene.name, e=contacts[main]["e"],
+        e_reference_velocities=contacts[main]["e_reference_velocities"],
+        contacts=contacts, bodies=bodies, energy=final,
+        energy_error=energy_error,
+        conservation=diagnostics.conservation(system, traj.states, momenta),
+        effects=tuple(k for k, on in system.effects.items() if on),
+        effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
+        modes=modes,
+        solver={"method": scene.solver.method, "rtol": scene.solver.rtol, "steps": traj.steps,
+                "rhs_evaluations": traj.rhs_evaluations, "compiled": bool(getattr(traj, "compiled", False)),
+                "end_reason": traj.end_reason,
+                "end_time_s": float(traj.times[-1])},
+        wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
+        warnings=result_warnings(system, form, y_after, energy_error, contacts),
+        ledger=loss_ledger(system, form, traj, y_after, separations[-1][0] if separations else None,
+                           energies[0], momenta_after),
+    )
+
+
+def loss_ledger(system, form, traj, y_after, t_after, initial, momenta=None):
+    """Where the energy went, at the last separation (J): the rigid-body-equivalent kinetic
+    energy left, the vibration (kinetic + strain), plastic work, viscous contact damping and
+    modal damping, the balance error, and the share of the rigid model's loss
+    ΔT = T₀ − T_rigid (½(1 − e²) m̂ v⁻², paper Eq. 19) each loss explains. `momenta`:
+    `body_momenta` at y_after, if already known."""
+    ledger = getattr(traj, "ledger", None)
+    state = None
+    if ledger is not None and t_after is not None:
+        j = min(int(np.searchsorted(traj.t0, t_after, side="left")), len(ledger[0]) - 1)
+        state = (form.law, form.law_params, ledger[1][j], ledger[0][j])
+    terms = energy_balance(system, y_after, state, momenta)
+    vibration = terms["vibration_kinetic"] + terms["strain"]
+    losses = {"vibration": vibration, "plastic_work": terms["plastic_work"],
+              "viscous": terms["viscous"], "modal_damping": terms["dissipated"]}
+    loss = initial - terms["gravity_potential"] - terms["rigid_kinetic"] - terms["contact"]
+    out = {"initial": float(initial), "rigid_kinetic_after": float(terms["rigid_kinetic"]),
+           **{k: float(v) for k, v in losses.items()},
+           "balance_error": float(loss - sum(losses.values()))}
+    out["share_of_loss"] = {k: (float(v / loss) if loss > 0 else 0.0) for k, v in losses.items()}
+    return out

@@ -1,0 +1,66 @@
+"""The modal kernel: exact modal propagation with Lobatto collocation of the contact forces.
+
+    trajectory = fem_impact.solvers.kernel.run(system, form, rtol, initially, t_end, jit="auto")
+
+`form` builds the numeric form of a scene once, `oscillators` propagates modes exactly,
+`basis` holds what a step length needs, `linear` is the whole run of a linear scene (the
+compiled core), `collocation` and `driver` the step and time loop of a nonlinear one,
+`flight` contact-free motion in closed form and `events` the switches; `trajectory`
+rebuilds states from the record of steps. See docs/kernel.md for the method and its error
+control.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+MAX_STEPS = 1_000_000
+
+
+def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
+    """Integrate `system` (its `kernel.form.build_form`) from t = 0 to the first of:
+    separated for good, t_end (s)."""
+    from fem_impact.solvers.kernel import jit as jitting
+    from fem_impact.solvers.kernel.form import to_modal
+    from fem_impact.solvers.kernel.trajectory import KernelTrajectory
+    compiled = jitting.use_compiled(jit, form.linear, form.n)
+    y0 = system.initial_state()
+    n = system.nfree
+    eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])
+    active = np.array(initially, dtype=np.bool_)
+    if form.linear:
+        output = _run_linear(form, eta, vel, active, float(t_end), float(rtol), int(max_steps), compiled)
+    else:
+        from fem_impact.solvers.kernel.driver import run_kernel
+        entry = (lambda *args: jitting.call(jitting.compiled_entry("nonlinear"), *args)) if compiled \
+            else run_kernel
+        output = entry(form, system.layout, eta, vel, active, float(t_end), float(rtol), int(max_steps))
+    return KernelTrajectory(form, output, rtol, compiled)
+
+
+def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):
+    """`linear.run_linear` on the form's arrays; its record as the trajectory reads it."""
+    from fem_impact.solvers.kernel import jit as jitting
+    from fem_impact.solvers.kernel.linear import run_linear
+    from fem_impact.solvers.kernel.record import Record, unpacked
+    entry = jitting.compiled_entry("linear") if compiled else run_linear
+    out = jitting.call(entry, *linear_arguments(F), eta, vel, active, t_end, rtol, max_steps) \
+        if compiled else entry(*linear_arguments(F), eta, vel, active, t_end, rtol, max_steps)
+    S, rows, events, ne = out[:4]
+    t0, h, R_eta, R_vel, R_u, R_active, R_damping, R_viscous, R_memory, R_gamma = \
+        unpacked(rows, S, F.n, F.beta.shape[0], F.memory0.shape[1])
+    rest = np.broadcast_to(F.g_modal, (S, 4, F.n))           # a linear scene's rest forcing is gravity
+    record = Record(t0, h, R_eta, R_vel, R_u, rest, R_active, R_damping, R_viscous, R_memory, R_gamma)
+    return (S, record, events[:ne]) + tuple(out[4:])
+
+
+def linear_arguments(F):
+    """The arguments of `linear.run_linear` before the state, from a Form (C-ordered, so one
+    compiled signature serves every scene)."""
+    c = np.ascontiguousarray
+    return (c(F.w, dtype=np.float64), c(F.z, dtype=np.float64), c(F.rigid, dtype=np.bool_),
+            c(F.beta, dtype=np.float64), c(F.gamma_offset, dtype=np.float64),
+            c(F.g_modal, dtype=np.float64), bool(F.gravity_on), bool(F.damping_on),
+            c(F.law, dtype=np.int64), c(F.law_params, dtype=np.float64),
+            c(F.memory0, dtype=np.float64), bool(F.with_memory), bool(F.rate_dependent),
+            float(F.speed), float(F.duration), float(F.force_scale))

@@ -1,0 +1,198 @@
+"""The numeric form of a scene for the modal kernel, built once (docs/kernel.md §1).
+
+The reduced equations M(x) ẍ + C ẋ + K x = Q(x, ẋ) are split at the initial configuration:
+the linear part (M₀ = M(x₀), C, K) is diagonalised, x = T η with Tᵀ M₀ T = I, Tᵀ K T = Ω²,
+and solved exactly by `fem_impact.solvers.kernel.oscillators`; the rest (contact forces, and for
+turning bodies the inertia nonlinearity) is the forcing the steps follow.
+
+Most coordinates need no eigen-solve: a mode of a flexible body that M₀ does not couple to
+any reference coordinate (free–free and articulated–free modes: S̄ = m_θf = 0) is already a
+mode of the scene, T = 1/√mⱼ. Only the rest R (reference coordinates and the modes of a
+clamped frame) is diagonalised densely; so a free attachment costs O(n), a rigid one O(n³)
+once.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from fem_impact.model.bodies import FlexibleModel
+
+COUPLING_ZERO = 1e-12        # |M_rf| below this (relative) is round-off: the mode is decoupled
+PROPORTIONAL = 1e-10         # |off-diagonal TᵀCT| below this (relative) counts as modal damping
+
+Form = namedtuple("Form", [
+    "n", "w", "z", "rigid", "nr", "r_idx", "e_idx", "phi_r", "phi_r_inv", "e_scale",
+    "beta", "gamma_offset", "g_modal", "linear", "proportional",
+    "speed", "duration", "force_scale", "energy_scale", "stiffness", "gravity_on", "damping_on", "c_red",
+    "coupled_period", "damping_off",
+    "law", "law_params", "memory0", "with_memory", "rate_dependent",
+])
+
+
+def reduced_linear_part(system):
+    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0."""
+    N = system.nfree
+    M0 = np.zeros((N, N))
+    K = np.zeros(N)
+    Cd = np.zeros(N)
+    for i, (_, model, flexible, _, _, ref, pos) in enumerate(system._plan):
+        r = len(ref)
+        if not flexible:
+            M0[pos, pos] = np.array([model.mass, model.mass, model.inertia])[ref]
+            continue
+        M_rr, M_rf, _ = system.inertia_rows(i, system.q_base)
+        rp, mp = pos[:r], pos[r:]
+        M0[np.ix_(rp, rp)] = M_rr[np.ix_(ref, ref)]
+        M0[np.ix_(rp, mp)] = M_rf[ref]
+        M0[np.ix_(mp, rp)] = M_rf[ref].T
+        M0[mp, mp] = model.m_diag
+        K[mp] = model.k_diag
+        Cd[mp] = model.c_diag if system.effects["modal_damping"] else 0.0
+    return M0, K, Cd
+
+
+def decoupled(M0):
+    """Reduced coordinates that M₀ couples to no other (and that carry mass alone)."""
+    d = np.sqrt(np.diag(M0))
+    off = np.abs(M0) / np.outer(d, d)
+    np.fill_diagonal(off, 0.0)
+    return off.max(axis=1, initial=0.0) <= COUPLING_ZERO
+
+
+def is_linear(system):
+    """True when M is constant, no quadratic-velocity force acts and every contact's
+    indentation is linear in the coordinates (no contact point on a turning body)."""
+    eff = system.effects
+    if not system.constant_mass or eff["quadratic_velocity"]:
+        return False
+    turning = ["theta" not in system.held(i) for i in range(len(system.models))]
+    for c in system.contacts:
+        for side in (c.a, c.b):
+            if side.body is not None and isinstance(system.models[side.body], FlexibleModel) \
+                    and turning[side.body]:
+                return False
+        if c.turns_with_b and turning[c.b.body]:
+            return False
+    if eff["gravity"] and any(t and isinstance(m, FlexibleModel) for t, m in zip(turning, system.models)):
+        return False
+    return True
+
+
+def _eigen(M, K, C):
+    """Generalized eigenpairs of (K, M) with the rigid modes (K v = 0) set exactly to ω = 0."""
+    L = np.linalg.cholesky(M)
+    Linv = np.linalg.inv(L)
+    lam, V = np.linalg.eigh((Linv * K) @ Linv.T)
+    phi = Linv.T @ V
+    rigid = int(np.sum(K == 0.0))
+    lam[:rigid] = 0.0
+    w = np.sqrt(np.clip(lam, 0.0, None))
+    damping = phi.T @ (C[:, None] * phi)
+    return w, phi, damping
+
+
+def build_form(system, speed, duration) -> Form:
+    """The modal form; `speed` (m/s) and `duration` (s) are the impact's scales."""
+    M0, K, Cd = reduced_linear_part(system)
+    free_mode = decoupled(M0) & (K > 0)
+    e_idx = np.nonzero(free_mode)[0]
+    r_idx = np.nonzero(~free_mode)[0]
+    m_e = np.diag(M0)[e_idx]
+    w_e = np.sqrt(K[e_idx] / m_e)
+    z_e = Cd[e_idx] / (2.0 * m_e * w_e)
+    if r_idx.size:
+        w_r, phi_r, damping = _eigen(M0[np.ix_(r_idx, r_idx)], K[r_idx], Cd[r_idx])
+        diag = np.diag(damping).copy()
+        off = np.abs(damping - np.diag(diag)).max(initial=0.0)
+        proportional = off <= PROPORTIONAL * max(np.abs(diag).max(initial=0.0), 1e-300) or off == 0.0
+        damping_off = np.zeros((0, 0)) if proportional else damping - np.diag(diag)
+        z_r = np.where(w_r > 0, diag / (2.0 * np.where(w_r > 0, w_r, 1.0)), 0.0)
+        phi_r_inv = phi_r.T @ M0[np.ix_(r_idx, r_idx)]
+    else:
+        w_r, z_r, phi_r, phi_r_inv, proportional = (np.zeros(0),) * 2 + (np.zeros((0, 0)),) * 2 + (True,)
+        damping_off = np.zeros((0, 0))
+    w = np.concatenate([w_r, w_e])
+    z = np.concatenate([z_r, z_e])
+    e_scale = 1.0 / np.sqrt(m_e)
+    q0 = system.q_base
+    beta, offset = [], []
+    for c in system.contacts:
+        gamma, grad = c.indentation_gradient(system.models, q0)
+        b = grad[system.free]
+        beta.append(np.concatenate([phi_r.T @ b[r_idx], b[e_idx] * e_scale]))
+        offset.append(gamma - b @ q0[system.free])
+    G = np.zeros(len(q0))
+    if system.effects["gravity"]:
+        for s, model, *_ in system._plan:
+            G[s] += model.gravity_force(q0[s], system.gravity)
+    Gr = G[system.free]
+    g_modal = np.concatenate([phi_r.T @ Gr[r_idx], Gr[e_idx] * e_scale])
+    phi_r, phi_r_inv = np.ascontiguousarray(phi_r), np.ascontiguousarray(phi_r_inv)
+    return Form(len(w), w, z, w == 0.0, len(r_idx), r_idx, e_idx, phi_r, phi_r_inv, e_scale,
+                np.array(beta).reshape(len(system.contacts), len(w)), np.array(offset),
+                g_modal, is_linear(system) and proportional, proportional,
+                float(speed), float(duration), float(force_scale(system, speed, duration)),
+                0.5 * min(m.mass for m in system.models) * speed ** 2,
+                np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
+                bool(system.effects["modal_damping"]), Cd, coupled_period(system, w_r),
+                np.ascontiguousarray(damping_off), *contact_laws(system, speed))
+
+
+def contact_laws(system, speed):
+    """(law codes (K,), parameters (K, 6), initial memories (K, 5), any law with memory,
+    any rate-dependent law) of the scene's contacts (fem_impact.contact.laws); a viscous law with a
+    target restitution takes the impact's approach speed as its v⁻."""
+    from fem_impact.contact import laws
+    codes, params, memory = [], [], []
+    for c in system.contacts:
+        code, p = laws.law_parameters(system.scene.contacts[c.name], speed)
+        codes.append(code)
+        params.append(p)
+        memory.append(laws.initial_memory(code, p))
+    K = len(codes)
+    return (np.array(codes, dtype=np.int64), np.array(params).reshape(K, laws.PARAMS_SIZE),
+            np.array(memory).reshape(K, laws.MEMORY_SIZE), any(laws.has_memory(c) for c in codes),
+            any(laws.is_rate_dependent(c) for c in codes))
+
+
+STRONG_COUPLING = 1e-2      # scaled reference inertia beside the modes below which a frame is "clamped"
+
+
+def coupled_period(system, w_r):
+    """1/ω_c (s) of the highest diagonalised mode when a turning body's frame is clamped
+    (its reference inertia left beside the modes, `reference_inertia_margins`, is below
+    STRONG_COUPLING): then M(q) changes that mode's frequency by O(1) and steps must
+    resolve it. Infinite otherwise (and for linear scenes, where M is constant)."""
+    from fem_impact.model.system import reference_inertia_margins
+    if is_linear(system) or not w_r.size:
+        return np.inf
+    margins = reference_inertia_margins(system)
+    if not margins or min(margins.values()) >= STRONG_COUPLING:
+        return np.inf
+    return 1.0 / w_r.max()
+
+
+def force_scale(system, speed, duration):
+    """Peak-force scale of the impact (N): the rigid effective mass stopped in about a
+    third of the contact time; sets the collocation's convergence threshold."""
+    masses = [m.mass for m in system.models]
+    return 3.0 * min(masses) * speed / duration
+
+
+def to_modal(F, x):
+    """η = T⁻¹ x."""
+    out = np.empty(F.n)
+    out[:F.nr] = F.phi_r_inv @ x[F.r_idx]
+    out[F.nr:] = x[F.e_idx] / F.e_scale
+    return out
+
+
+def to_physical(F, eta):
+    """x = T η; η of shape (n,), or (n, m) for m states at once (a state per column)."""
+    x = np.empty(eta.shape)
+    x[F.r_idx] = F.phi_r @ eta[:F.nr]
+    x[F.e_idx] = (eta[F.nr:].T * F.e_scale).T
+    return x

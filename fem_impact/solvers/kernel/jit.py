@@ -1,0 +1,208 @@
+"""Compiled or interpreted: the same kernel source, run by numba or by Python.
+
+The kernel's functions are plain Python on arrays and numbers. numba compiles two entries
+from them (`register_jitable`: callable from compiled code, unchanged from Python), each
+cached on disk so that later processes load it instead of compiling (docs/kernel.md §6):
+
+* "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
+  numba-shaped scalar loops, so it compiles in seconds and loads in a fraction of one;
+* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies, written
+  over small numpy arrays: its compile takes minutes of CPU.
+
+`use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
+numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
+compiling it on first use with one line on stderr, and a nonlinear one compiled only when
+the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
+simulations) or the run is large and that entry's cache is already warm: a single run never
+starts a compile of minutes by surprise (`fem-impact compile` compiles both).
+
+The cache lives under the user's cache directory, in a folder named by a hash of the
+kernel's sources, so editing any of them never loads stale machine code. Its index sits
+directly in that folder, not (as numba's own locator puts it) in a subfolder named after
+the checkout's path: a second clone, a CI checkout or a copy of the same sources loads the
+same compiled code, and `cache_is_warm` tells the truth about what a run will load.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import inspect
+import os
+import sys
+from pathlib import Path
+
+MODULES = ("fem_impact.model.equations", "fem_impact.contact.hertz", "fem_impact.model.motion",
+           "fem_impact.contact.viscous", "fem_impact.contact.thornton", "fem_impact.contact.dispatch",
+           "fem_impact.solvers.kernel.oscillators", "fem_impact.solvers.kernel.form", "fem_impact.solvers.kernel.basis",
+           "fem_impact.solvers.kernel.control", "fem_impact.solvers.kernel.collocation", "fem_impact.solvers.kernel.flight",
+           "fem_impact.solvers.kernel.record", "fem_impact.solvers.kernel.events", "fem_impact.solvers.kernel.linear",
+           "fem_impact.solvers.kernel.driver")
+LARGE_RUN_MODES = 150          # "auto" runs a nonlinear scene compiled from this many modes on
+ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
+           "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
+# compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
+PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
+# what a cold compile costs (s of CPU on a quiet 2-core machine, benchmarks/kernel_speed.py)
+COMPILE_SECONDS = {"linear": 20, "nonlinear": 170}
+_COMPILED = {}
+_ENABLED = []
+
+
+def numba_available() -> bool:
+    try:
+        import importlib.util
+        return importlib.util.find_spec("numba") is not None
+    except (ImportError, ValueError):
+        return False
+
+
+def enable() -> bool:
+    """Run nonlinear scenes compiled too from now on in this process (one about to run many
+    simulations); False if numba is not installed."""
+    if not numba_available():
+        return False
+    _ENABLED.append(True)
+    return True
+
+
+def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
+    """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
+    the environment runs everything interpreted."""
+    if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
+        return False
+    if setting is True or linear:
+        return True
+    if _ENABLED:
+        return True
+    return modes >= LARGE_RUN_MODES and cache_is_warm("nonlinear")
+
+
+def source_stamp() -> str:
+    digest = hashlib.sha256()
+    for name in MODULES:
+        digest.update(Path(importlib.import_module(name).__file__).read_bytes())
+    import numpy
+    digest.update(numpy.__version__.encode())
+    return digest.hexdigest()[:16]
+
+
+def cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "fem-impact" / "numba" / source_stamp()
+
+
+def compiled_entry(kind: str = "linear"):
+    """The compiled entry `kind` ("linear" or "nonlinear"), compiled or loaded from the disk
+    cache on its first call in the process; a cold cache is announced on stderr."""
+    if kind in _COMPILED:
+        return _COMPILED[kind]
+    import numba
+    from fem_impact.solvers.kernel.cache_heal import heal_on_load
+    _register_jitable()
+    _install_locator()
+    module, name = ENTRIES[kind]
+    func = heal_on_load(numba.njit(cache=True)(getattr(importlib.import_module(module), name)))
+    _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
+    return _COMPILED[kind]
+
+
+class _Announced:
+    """A compiled entry whose first call compiles: says so on stderr (what, why, how long)."""
+
+    def __init__(self, func, kind):
+        self.func, self.kind, self.done = func, kind, False
+
+    def __call__(self, *args):
+        if self.done:
+            return self.func(*args)
+        print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
+              f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
+              f"{cache_dir()})", file=sys.stderr, flush=True)
+        out = self.func(*args)
+        self.done = True
+        _COMPILED[self.kind] = self.func
+        return out
+
+
+def _register_jitable():
+    """Make every kernel function callable from compiled code; `basis.fill`, which from
+    Python calls a compiled `fill_slot`, runs as `basis.fill_in_slot` there."""
+    from numba.extending import overload, register_jitable
+    from fem_impact.solvers.kernel import basis
+    for name in MODULES:
+        module = importlib.import_module(name)
+        for obj in vars(module).values():
+            if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
+                if obj is basis.fill:
+                    overload(obj)(lambda C, F, s, h: basis.fill_in_slot)
+                else:
+                    register_jitable(obj)
+                obj._jit_registered = True
+
+
+def compiled_function(func):
+    """`func` (a kernel function called from Python) compiled by numba and cached like the
+    entries, or `func` itself where numba is not installed or FEM_IMPACT_JIT=0."""
+    if not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
+        return func
+    key = (func.__module__, func.__name__)
+    if key not in _COMPILED:
+        import numba
+        from fem_impact.solvers.kernel.cache_heal import heal_on_load
+        _register_jitable()
+        _install_locator()
+        _COMPILED[key] = heal_on_load(numba.njit(cache=True)(func))     # a damaged cache: rebuilt
+    return _COMPILED[key]
+
+
+def _install_locator():
+    """Put numba's cache of the kernel's entries in `cache_dir()`, keyed by `source_stamp()`."""
+    from numba.core import caching
+    from numba.core.caching import _CacheLocator
+    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl   # older numba: _CacheImpl
+
+    class KernelLocator(_CacheLocator):
+        def __init__(self, py_file):
+            self._py_file = py_file
+
+        def get_cache_path(self):
+            return str(cache_dir())
+
+        def get_source_stamp(self):
+            return source_stamp()
+
+        def get_disambiguator(self):
+            return "kernel"
+
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            key = (py_func.__module__, py_func.__name__)
+            if key in ENTRIES.values() or key in PIECES:
+                return cls(py_file)
+            return None
+
+    if not any(c.__name__ == "KernelLocator" for c in impl._locator_classes):
+        impl._locator_classes.insert(0, KernelLocator)
+
+
+def call(entry, *args):
+    """Call a compiled entry; its first call compiles (or loads from the disk cache), when
+    numba's performance hints (non-contiguous slices) must not become errors."""
+    import warnings
+    from numba.core.errors import NumbaPerformanceWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaPerformanceWarning)
+        return entry(*args)
+
+
+def index_name(kind: str) -> str:
+    """The glob of numba's index file of an entry in `cache_dir()`."""
+    module, name = ENTRIES[kind]
+    return f"{module.rsplit('.', 1)[1]}.{name}-kernel.*.nbi"
+
+
+def cache_is_warm(kind: str = "linear") -> bool:
+    """True when this version's compiled entry `kind` is in the disk cache."""
+    folder = cache_dir()
+    return folder.is_dir() and any(folder.glob(index_name(kind)))

@@ -1,0 +1,145 @@
+"""A kernel run as a trajectory: exact states at any time, from the record of its steps.
+
+Each step stores its start time, length, start state (modal) and node forcing, so the state
+anywhere inside it is the exact propagation of `collocation.dense` (free flight of a linear
+scene: `flight.state_after`). Same surface as `fem_impact.solvers.scipy_ivp.Trajectory` (times,
+states, events, sample, peaks), so results, histories and exports read either; `ledger`
+adds what only the kernel tracks (viscous contact damping, the laws' memories).
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+
+from fem_impact.solvers.kernel import collocation as col
+from fem_impact.solvers.kernel import flight
+from fem_impact.solvers.kernel.basis import LAG
+from fem_impact.solvers.kernel.form import to_physical
+from fem_impact.contact import dispatch as laws
+
+END_REASONS = {1: "contact", 2: "separated for good", 3: "time limit",
+               4: "free flight: a re-contact could not be excluded", 5: "step limit",
+               6: "the state became non-finite or the step size underflowed (an unstable scene: "
+                  "check its masses, stiffnesses and mode count)"}
+
+
+class KernelTrajectory:
+    def __init__(self, form, output, rtol, compiled=False):
+        (self.steps, self.record, events, code, t_end, self.eta_end, self.vel_end,
+         self.damping_end, self.viscous_end, self.memory_end) = output
+        self.form, self.rtol, self.compiled = form, rtol, compiled
+        self.end_reason = END_REASONS[int(code)]
+        self.t_end = float(t_end)
+        self._events = events
+        self.rhs_evaluations = 0
+
+    @property
+    def t0(self):
+        return self.record.t0
+
+    # --- states ---
+    def _step_at(self, t):
+        return int(np.clip(np.searchsorted(self.record.t0, t, side="right") - 1, 0, self.steps - 1))
+
+    def modal_state(self, t):
+        """(η, η̇) at time t (s) within the run."""
+        R, F = self.record, self.form
+        if t >= self.t_end or self.steps == 0:
+            return self.eta_end, self.vel_end
+        j = self._step_at(t)
+        tau = t - R.t0[j]
+        if tau <= 0.0:
+            return R.eta[j], R.vel[j]
+        if not R.active[j].any() and F.linear:
+            return flight.state_after(F.w, F.z, F.g_modal, F.gravity_on, R.eta[j], R.vel[j], tau)
+        return col.dense(F, R.h[j], R.eta[j], R.vel[j], col.forcing(F, R.rest[j], R.u[j]),
+                         tau / R.h[j])
+
+    def _physical(self, eta, vel, dissipated=0.0):
+        F = self.form
+        return np.concatenate([to_physical(F, eta), to_physical(F, vel), [dissipated]])
+
+    def _damping_at(self, t):
+        """Energy taken by modal damping up to t: exact at step ends, linear inside (J)."""
+        R = self.record
+        if t >= self.t_end or self.steps == 0:
+            return self.damping_end
+        j = self._step_at(t)
+        end = R.damping[j + 1] if j + 1 < self.steps else self.damping_end
+        return R.damping[j] + (t - R.t0[j]) / R.h[j] * (end - R.damping[j])
+
+    @cached_property
+    def times(self):
+        return list(self.record.t0) + [self.t_end]
+
+    @cached_property
+    def states(self):
+        """Physical state rows [x, ẋ, dissipated] at every step start and at the end."""
+        R, F = self.record, self.form
+        eta = np.vstack([R.eta, self.eta_end[None]])
+        vel = np.vstack([R.vel, self.vel_end[None]])
+        out = np.empty((eta.shape[0], 2 * F.n + 1))
+        out[:, :F.n] = to_physical(F, eta.T).T
+        out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
+        out[:, -1] = np.append(R.damping, self.damping_end)
+        return list(out)
+
+    @cached_property
+    def events(self):
+        R, out = self.record, []
+        for t, k, d in self._events:
+            j = int(np.searchsorted(R.t0, t, side="left"))
+            inside = j < self.steps and R.t0[j] == t
+            state = (R.eta[j], R.vel[j], R.damping[j]) if inside else \
+                (self.eta_end, self.vel_end, self.damping_end)
+            out.append((float(t), int(k), int(d), self._physical(*state)))
+        return out
+
+    def sample(self, t):
+        t = np.atleast_1d(np.asarray(t, float))
+        return np.array([self._physical(*self.modal_state(ti), self._damping_at(ti)) for ti in t])
+
+    @property
+    def segments(self):
+        ends = list(self.record.t0[1:]) + [self.t_end]
+        return [(self.record.t0[j], ends[j], lambda t: self.sample([t])[0], tuple(self.record.active[j]))
+                for j in range(self.steps)]
+
+    @cached_property
+    def ledger(self):
+        """Per state (as `states`): (viscous contact dissipation J, memories (K, 5))."""
+        R = self.record
+        viscous = np.append(R.viscous, self.viscous_end)
+        memory = np.concatenate([R.memory, self.memory_end[None]]) if self.steps else self.memory_end[None]
+        return viscous, memory
+
+    def peaks(self, k):
+        """(peak indentation m, peak force N) of contact k: the largest value of the
+        collocation's force cubic over the contact steps (critical points in closed form);
+        the indentation from the Hertz law, or the largest node value for other laws."""
+        R, F = self.record, self.form
+        steps = R.active[:, k] if self.steps else np.zeros(0, dtype=bool)
+        if not steps.any():
+            return 0.0, 0.0
+        force = float(np.max(cubic_maxima(R.u[steps, k])))
+        if F.law[k] == laws.HERTZ:
+            stiffness = F.law_params[k, 0]
+            return (force / stiffness) ** (2.0 / 3.0), force
+        return float(R.gamma[steps, k].max()), force
+
+
+def cubic_maxima(values):
+    """Per row of node values (S, 4): the cubic's largest value on [0, 1]."""
+    c = values @ LAG                              # monomial coefficients in s, per row
+    best = np.maximum(c[:, 0], c.sum(axis=1))     # s = 0 and s = 1
+    a, b, d = 3.0 * c[:, 3], 2.0 * c[:, 2], c[:, 1]     # P'(s) = a s² + b s + d
+    disc = b * b - 4.0 * a * d
+    root = np.sqrt(np.where(disc >= 0.0, disc, 0.0))
+    for sign in (1.0, -1.0):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = np.where(a != 0.0, (-b + sign * root) / (2.0 * a), np.where(b != 0.0, -d / b, 0.0))
+        s = np.where((disc >= 0.0) & (s > 0.0) & (s < 1.0), s, 0.0)
+        best = np.maximum(best, c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])))
+    return best

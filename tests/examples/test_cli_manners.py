@@ -55,7 +55,7 @@ def test_scenes_show_is_the_scene_as_utf8_toml_on_any_console():
     out = _run("scenes", "--show", "transverse-rigid", env={"PYTHONIOENCODING": "cp1252"})
     assert out.returncode == 0, out.stderr
     shown = tomllib.loads(out.stdout.decode("utf-8"))
-    builtin = tomllib.loads((Path(fem_impact.__file__).parent / "scenes" / "transverse-rigid.toml")
+    builtin = tomllib.loads((Path(fem_impact.__file__).parent / "scene" / "builtin" / "transverse-rigid.toml")
                             .read_text(encoding="utf-8"))
     assert shown == builtin and "ρA L³/3" in out.stdout.decode("utf-8")   # comments kept
 
@@ -132,8 +132,11 @@ def _wait_for_numpy(proc, limit=30.0):
 
 def test_ctrl_c_one_line_exit_130_no_files(tmp_path):
     csv = tmp_path / "long.csv"
-    # 400 pendulum modes: minutes of explicit steps, so the run is surely still going
-    proc = subprocess.Popen(MODULE + ["run", "transverse-free", "--set", "bodies.beam.modes.count=400",
+    # the clamped pendulum at 400 modes, interpreted: its step follows the highest coupled
+    # frame mode (docs/kernel.md §5), minutes of steps, so the run is surely still going (a
+    # compiled loop would not see the signal until it returned)
+    proc = subprocess.Popen(MODULE + ["run", "transverse-rigid", "--set", "bodies.beam.modes.count=400",
+                                      "--set", "solver.jit=false", "--set", "solver.max_steps=200000",
                                       "--csv", str(csv)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:

@@ -52,7 +52,7 @@ def test_fingerprint_covers_the_physics_sources():
     for package in (fem_impact, fem_impact.modal, fem_impact.meshes):
         assert runs.Path(package.__file__).parent.resolve() in roots
     names = [p.name for root in roots for p in root.rglob("*") if p.suffix in runs.SOURCE_SUFFIXES]
-    assert {"bodies.py", "contact.py", "analytic.py", "axial-free.toml", "rod-1.5m.vtk"} <= set(names)
+    assert {"bodies.py", "hertz.py", "analytic.py", "axial-free.toml", "rod-1.5m.vtk"} <= set(names)
 
 
 def test_cache_round_trip_and_merge(tmp_path):

@@ -1,12 +1,18 @@
 """A small hand-written `solve_ivp` model of the axial impact, as a speed reference.
 
 What a careful user would write for the paper's rod without fem-impact: a point mass
-striking the end of a free–free rod, its rigid motion plus n cosine modes
-φᵢ(x) = √2 cos(iπx/L) (unit modal mass per unit rod mass), Hertz contact at x = 0, DOP853
-with a terminal event at the end of contact. e from the rigid-body velocities at that event
-(free–free modes carry no momentum, so the rod's frame velocity is its rigid-equivalent one).
+striking the end x = 0 of a rod, Hertz contact, DOP853 with a terminal event at the end of
+contact, e from the rigid-body-equivalent velocities at that event. Two attachments of the
+rod's frame, as in the paper:
 
-    python benchmarks/axial_by_hand.py --modes 30 --rtol 1e-10
+* free: its rigid motion plus n free–free modes φᵢ(x) = √2 cos(iπx/L) (unit modal mass per
+  unit rod mass); they carry no momentum, so the frame's velocity is the rigid-equivalent one;
+* rigid (clamped at the struck end): n clamped–free modes φᵢ(x) = √2 sin(kᵢx/L),
+  kᵢ = (2i − 1)π/2, which vanish at the contact and carry momentum m bᵢ q̇ᵢ with
+  bᵢ = (1/L)∫φᵢ dx = √2/kᵢ: the mass matrix m [[1, bᵀ], [b, I]] couples them to the frame,
+  and the rigid-equivalent velocity is Ẋ + b·q̇.
+
+    python benchmarks/axial_by_hand.py --modes 30 --rtol 1e-10 [--attachment rigid]
 """
 
 from __future__ import annotations
@@ -18,26 +24,32 @@ from scipy.integrate import solve_ivp
 
 
 def axial_impact(modes=30, rtol=1e-10, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4,
-                 youngs=98e9, stiffness=6.4875e9, speed=2.0):
-    """e of the paper's axial impact (free attachment) from a direct model."""
-    rho_a = rod / length
-    c = np.sqrt(youngs * area / rho_a)
-    omega = np.arange(1, modes + 1) * np.pi * c / length
-    phi0 = np.sqrt(2.0) * np.ones(modes)               # φᵢ(0)
-
+                 youngs=98e9, stiffness=6.4875e9, speed=2.0, attachment="free"):
+    """(e, right-hand-side evaluations) of the paper's axial impact from a direct model."""
+    c = np.sqrt(youngs * area * length / rod)                 # bar wave speed, m/s
     n = modes
+    if attachment == "free":
+        k = np.arange(1, n + 1) * np.pi
+        phi0, b = np.sqrt(2.0) * np.ones(n), np.zeros(n)      # φᵢ(0); no momentum
+    else:
+        k = (2 * np.arange(1, n + 1) - 1) * np.pi / 2
+        phi0, b = np.zeros(n), np.sqrt(2.0) / k
+    omega2 = (k * c / length) ** 2
+    coupling = 1.0 - b @ b                                    # the frame's share of the rod's mass
 
     def deriv(_t, y):
-        # y = [x_s − X_r, v_s, v_r, q (n), q̇ (n)]: the relative position keeps γ exact
+        # y = [x_s − X_r, v_s, Ẋ_r, q (n), q̇ (n)]: the relative position keeps γ exact
         q, qd = y[3:3 + n], y[3 + n:]
         gamma = y[0] - phi0 @ q
         force = stiffness * gamma * np.sqrt(gamma) if gamma > 0 else 0.0
+        # m(Ẍ + b·q̈) = F, m(bẌ + q̈ + ω²q) = φ(0) F: Ẍ by elimination of q̈
+        frame = (force / rod * (1.0 - b @ phi0) + b @ (omega2 * q)) / coupling
         out = np.empty_like(y)
         out[0] = y[1] - y[2]
         out[1] = -force / striker
-        out[2] = force / rod
+        out[2] = frame
         out[3:3 + n] = qd
-        out[3 + n:] = force * phi0 / rod - omega * omega * q
+        out[3 + n:] = force * phi0 / rod - omega2 * q - b * frame
         return out
 
     def separation(_t, y):
@@ -54,15 +66,17 @@ def axial_impact(modes=30, rtol=1e-10, striker=0.2, rod=4.0, length=1.5, area=np
     solution = solve_ivp(deriv, (0.0, 50 * t_contact), y0, method="DOP853", rtol=rtol,
                          atol=rtol * scale, events=separation, first_step=1e-3 * t_contact)
     y = solution.y_events[0][0]
-    return -(y[1] - y[2]) / speed, solution.nfev
+    rigid_equivalent = y[2] + b @ y[3 + n:]                   # the rod's p/m, m/s
+    return -(y[1] - rigid_equivalent) / speed, solution.nfev
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--modes", type=int, default=30)
     parser.add_argument("--rtol", type=float, default=1e-10)
+    parser.add_argument("--attachment", choices=("free", "rigid"), default="free")
     args = parser.parse_args(argv)
-    e, evals = axial_impact(args.modes, args.rtol)
+    e, evals = axial_impact(args.modes, args.rtol, attachment=args.attachment)
     print(f"e = {e:.10f} ({evals} evaluations)")
 
 

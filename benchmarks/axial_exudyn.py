@@ -12,6 +12,11 @@ the rod's reflected wave would return at 2L/c = 8.8e-4 s) and e is taken from th
 velocities there (free–free modes carry no momentum, so Ẋ_r is the rod's rigid-equivalent
 velocity).
 
+With `attachment="rigid"` (axial-rigid) the rod's frame is clamped at the struck end and
+the n modes are clamped–free, φᵢ(x) = √2 sin(kᵢx/L), kᵢ = (2i − 1)π/2: zero at the contact,
+coupled to the frame by the constant mass matrix m [[1, bᵀ], [b, I]], bᵢ = √2/kᵢ (as in
+axial_by_hand.py), and e is taken from the rigid-equivalent velocity Ẋ_r + b·q̇.
+
 Settings (`SETTINGS`): Exudyn's explicit integrators, fixed step (RK44, RK67) or with its
 automatic step size (DOPRI5: relative tolerance `rtol`, absolute `rtol` × 2e-4 m, steps of
 at most `step`).
@@ -40,16 +45,23 @@ def available() -> bool:
 
 
 def build(modes=30, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4, youngs=98e9,
-          stiffness=6.4875e9, speed=2.0):
-    """(SystemContainer, MainSystem) of the axial impact, assembled."""
+          stiffness=6.4875e9, speed=2.0, attachment="free"):
+    """(SystemContainer, MainSystem, b) of the axial impact, assembled; b (n,) the modes'
+    momentum per unit rod mass (zero for free–free modes)."""
     import exudyn as exu
     from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
 
     c = np.sqrt(youngs * area * length / rod)                 # bar wave speed, m/s
-    omega = np.arange(1, modes + 1) * np.pi * c / length
-    phi0 = np.sqrt(2.0) * np.ones(modes)                      # φᵢ(0)
+    if attachment == "free":
+        k = np.arange(1, modes + 1) * np.pi
+        phi0, b = np.sqrt(2.0) * np.ones(modes), np.zeros(modes)    # φᵢ(0)
+    else:
+        k = (2 * np.arange(1, modes + 1) - 1) * np.pi / 2
+        phi0, b = np.zeros(modes), np.sqrt(2.0) / k
+    omega = k * c / length
     size = 2 + modes
     mass = np.diag(np.concatenate([[striker, rod], np.full(modes, rod)]))
+    mass[1, 2:] = mass[2:, 1] = rod * b                       # the modes' momentum
     stiff = np.diag(np.concatenate([[0.0, 0.0], rod * omega ** 2]))
     direction = np.concatenate([[-1.0, 1.0], phi0])           # ∂γ/∂q, with the sign of the force
 
@@ -69,7 +81,7 @@ def build(modes=30, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4, youngs=
     mbs.AddObject(ObjectGenericODE2(nodeNumbers=[node], massMatrix=mass, stiffnessMatrix=stiff,
                                     forceUserFunction=hertz))
     mbs.Assemble()
-    return system, mbs
+    return system, mbs, b
 
 
 def settings(solver: str, step: float, rtol: float | None = None):
@@ -94,22 +106,25 @@ def settings(solver: str, step: float, rtol: float | None = None):
     return out, getattr(exu.DynamicSolverType, solver)
 
 
-def solve(mbs, solver="RK44", step=2e-6, rtol=None):
-    """(e, steps) of one run of the assembled model `mbs` from its initial state."""
+def solve(mbs, b, solver="RK44", step=2e-6, rtol=None):
+    """(e, steps) of one run of the assembled model `mbs` (modes' momenta b) from its
+    initial state."""
     import exudyn as exu
     simulation, kind = settings(solver, step, rtol)
     exu.SolveDynamic(mbs, simulation, solverType=kind)
-    velocity = mbs.systemData.GetODE2Coordinates_t()
+    velocity = np.asarray(mbs.systemData.GetODE2Coordinates_t())
     steps = mbs.sys["dynamicSolver"].it.currentStepIndex - 1      # the index counts from 1
-    return -(velocity[0] - velocity[1]) / SCENE["speed"], steps
+    rigid_equivalent = velocity[1] + b @ velocity[2:]             # the rod's p/m, m/s
+    return -(velocity[0] - rigid_equivalent) / SCENE["speed"], steps
 
 
-def coefficient(modes=30, solver="RK44", step=2e-6, rtol=None):
+def coefficient(modes=30, solver="RK44", step=2e-6, rtol=None, attachment="free"):
     """(e, steps) of the Exudyn model: built, solved, read back (what one run costs)."""
-    return solve(build(modes, **SCENE)[1], solver, step, rtol)
+    _, mbs, b = build(modes, **SCENE, attachment=attachment)
+    return solve(mbs, b, solver, step, rtol)
 
 
-def best_setting(e_ref, modes=30, tolerance=1e-6):
+def best_setting(e_ref, modes=30, tolerance=1e-6, attachment="free"):
     """(rows, best): e and CPU s (build + solve, best of 2) of every setting in `SETTINGS`
     against `e_ref`, and the cheapest one
     whose error, and that of every finer setting of the same integrator, is within
@@ -118,7 +133,7 @@ def best_setting(e_ref, modes=30, tolerance=1e-6):
     from fem_impact.compare.convergence.cost import timed_call
     rows = []
     for solver, step, rtol in SETTINGS:
-        t = timed_call(lambda: coefficient(modes, solver, step, rtol), repeats=2)
+        t = timed_call(lambda: coefficient(modes, solver, step, rtol, attachment), repeats=2)
         (e, steps) = t.result
         rows.append({"solver": solver, "step_s": step, "rtol": rtol, "e": float(e),
                      "error": float(abs(e - e_ref)), "steps": int(steps), "cpu_s": t.cpu})
@@ -137,10 +152,11 @@ SETTINGS = ([("RK44", h, None) for h in (6e-6, 4e-6, 3e-6, 2e-6, 1e-6, 5e-7)]
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--modes", type=int, default=30)
+    parser.add_argument("--attachment", choices=("free", "rigid"), default="free")
     args = parser.parse_args(argv)
     for solver, step, rtol in SETTINGS:
         c = time.process_time()
-        e, steps = coefficient(args.modes, solver, step, rtol)
+        e, steps = coefficient(args.modes, solver, step, rtol, args.attachment)
         cpu = time.process_time() - c
         print(f"{solver:<7} step {step:.0e} rtol {rtol or 0:.0e}: e = {e:.10f}, {steps} steps, "
               f"{cpu * 1e3:.2f} ms CPU (first call: includes Exudyn's warm-up)")

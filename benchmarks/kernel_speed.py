@@ -140,21 +140,22 @@ def _child_seconds(argv, env) -> list:
 
 # --- per call -----------------------------------------------------------------------------
 
-def hand_best(e_ref):
+def hand_best(e_ref, attachment):
     """The hand model's loosest rtol within TOLERANCE (and every tighter one too)."""
-    rows = [(r, *axial_impact(30, r)) for r in HAND_RTOLS]
+    rows = [(r, *axial_impact(30, r, attachment=attachment)) for r in HAND_RTOLS]
     trusted = [r for i, (r, e, _) in enumerate(rows) if all(abs(q[1] - e_ref) <= TOLERANCE for q in rows[i:])]
     return (trusted[0] if trusted else HAND_RTOLS[-1]), rows
 
 
-def exudyn_candidates(e_ref, out):
+def exudyn_candidates(e_ref, data, scene, attachment):
     """Calls of Exudyn's best setting (build + solve, and solve only), or {} if missing."""
+    out = data.setdefault("exudyn", {})
     if not axial_exudyn.available():
-        out["exudyn"] = {"available": False, "why": "exudyn is not installed"}
+        out[scene] = {"available": False, "why": "exudyn is not installed"}
         print("Exudyn: not installed, skipped (pip install fem-impact[bench])")
         return {}
-    rows, best = axial_exudyn.best_setting(e_ref, 30, TOLERANCE)
-    out["exudyn"] = {"available": True, "settings": rows, "best": best}
+    rows, best = axial_exudyn.best_setting(e_ref, 30, TOLERANCE, attachment)
+    out[scene] = {"available": True, "settings": rows, "best": best}
     print(f"Exudyn settings tried (build + solve, e_ref {e_ref:.10f}):")
     for r in rows:
         control = f"rtol {r['rtol']:.0e}" if r["rtol"] else "fixed step"
@@ -166,9 +167,10 @@ def exudyn_candidates(e_ref, out):
     label = f"Exudyn {best['solver']} step {best['step_s']:.0e}" + (
         f" rtol {best['rtol']:.0e}" if best["rtol"] else "")
     setting = (best["solver"], best["step_s"], best["rtol"])
-    mbs = axial_exudyn.build(30, **axial_exudyn.SCENE)       # kept alive for the solve-only calls
-    return {f"{label}, build + solve": lambda: axial_exudyn.coefficient(30, *setting),
-            f"{label}, solve only": lambda: axial_exudyn.solve(mbs[1], *setting)}
+    _, mbs, b = model = axial_exudyn.build(30, **axial_exudyn.SCENE, attachment=attachment)
+    return {f"{label}, build + solve": lambda: axial_exudyn.coefficient(30, *setting, attachment),
+            # `model` keeps the system container alive for the solve-only calls
+            f"{label}, solve only": lambda m=model: axial_exudyn.solve(m[1], m[2], *setting)}
 
 
 def per_call(scene, args, data) -> dict:
@@ -177,12 +179,14 @@ def per_call(scene, args, data) -> dict:
     if scene.startswith("axial"):
         calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
-    if scene == "axial-free":
-        rtol, rows = hand_best(e_ref)
-        data["hand"] = {"rtols": [{"rtol": r, "e": e, "error": abs(e - e_ref), "evaluations": n}
-                                  for r, e, n in rows], "best_rtol": rtol}
-        calls[f"hand-written solve_ivp, rtol {rtol:.0e}"] = lambda: axial_impact(30, rtol)
-        calls.update(exudyn_candidates(e_ref, data))
+    if scene.startswith("axial"):
+        attachment = "free" if scene == "axial-free" else "rigid"
+        rtol, rows = hand_best(e_ref, attachment)
+        data.setdefault("hand", {})[scene] = {
+            "rtols": [{"rtol": r, "e": e, "error": abs(e - e_ref), "evaluations": n}
+                      for r, e, n in rows], "best_rtol": rtol}
+        calls[f"hand-written solve_ivp, rtol {rtol:.0e}"] = lambda: axial_impact(30, rtol, attachment=attachment)
+        calls.update(exudyn_candidates(e_ref, data, scene, attachment))
     for call in calls.values():                 # warm: imports, caches, the compiled core loaded
         call()
     timings = cost.alternating(calls, args.repeats)
@@ -196,7 +200,7 @@ def per_call(scene, args, data) -> dict:
                      "cpu_s": t.cpu, "wall_s": t.wall, "ratio_to_default": t.cpu / base})
         print(f"{name:<44} {rows[-1]['error']:>11.2e} {steps:>6d} {t.cpu * 1e3:>9.3f} "
               f"{t.wall * 1e3:>9.3f} {t.cpu / base:>12.1f}")
-    if scene == "axial-free":
+    if scene.startswith("axial"):
         print("(hand model: steps column is its right-hand-side evaluations)")
     return {"e_ref": e_ref, "candidates": rows}
 
@@ -259,11 +263,9 @@ def targets(data) -> list:
         return None if row is None else row["ratio_to_default"]
 
     for scene in ("axial-free", "axial-rigid"):
-        check(f"{scene}: Exudyn best (build + solve) / default", speedup(scene, "Exudyn") if
-              scene == "axial-free" else None, 3, True)
+        check(f"{scene}: Exudyn best (build + solve) / default", speedup(scene, "Exudyn"), 3, True)
         check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 100, True)
-        check(f"{scene}: hand-written model / default", speedup(scene, "hand") if
-              scene == "axial-free" else None, 5, True)
+        check(f"{scene}: hand-written model / default", speedup(scene, "hand"), 5, True)
     for scene in ("transverse-free", "transverse-rigid"):
         check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 30, True)
     for scene, target_modes, _, limit in SCALING:
@@ -291,8 +293,7 @@ def print_targets(rows, header):
         shown = "-" if r["measured"] is None else f"{r['measured']:.3g}"
         print(f"  {verdict:<12} {r['target']:<58} {shown:>8} (target {sign} {r['limit']:g})")
     print("  not measured here: the 10^5-point sweep and the full report "
-          "(benchmarks/sweep_throughput.py, `report --jobs 2 --fresh`); axial-rigid against "
-          "the hand-written and Exudyn models (both model the free rod only)")
+          "(benchmarks/sweep_throughput.py, `report --jobs 2 --fresh`)")
 
 
 def main(argv=None):

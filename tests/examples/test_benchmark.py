@@ -49,23 +49,30 @@ def test_benchmark_quickest_run_reports_every_figure(tmp_path):
         assert "Exudyn: not installed, skipped" in text
 
 
-def test_hand_written_model_agrees_with_the_kernel():
+ATTACHMENTS = [("axial-free", "free"), ("axial-rigid", "rigid")]
+
+
+@pytest.mark.parametrize("scene, attachment", ATTACHMENTS)
+def test_hand_written_model_agrees_with_the_kernel(scene, attachment):
     """The reference model of benchmarks/axial_by_hand.py is the same physics: its e agrees
     with fem-impact's to its own integration error (DOP853 rtol 1e-10, event location on
-    the step interpolant; measured 2.5e-9): bound 1e-7."""
+    the step interpolant; measured 4.4e-9 free, 2.2e-10 rigid): bound 1e-7. The rigid
+    attachment's frame–mode coupling b is what a wrong factor would break (b = 0, tried:
+    e = 1.0)."""
     from axial_by_hand import axial_impact
     import fem_impact
-    e, _ = axial_impact(30, 1e-10)
-    assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene("axial-free")).e, abs=1e-7)
+    e, _ = axial_impact(30, 1e-10, attachment=attachment)
+    assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene(scene)).e, abs=1e-7)
 
 
-def test_exudyn_model_agrees_with_the_kernel():
+@pytest.mark.parametrize("scene, attachment", ATTACHMENTS)
+def test_exudyn_model_agrees_with_the_kernel(scene, attachment):
     """The Exudyn model of benchmarks/axial_exudyn.py is the same physics: at RK44 with
-    steps of 1e-6 s its e agrees with fem-impact's default (itself 1.8e-9 from DOP853 rtol
-    1e-12) to the fixed step's error (measured 2.4e-9): bound 1e-7."""
+    steps of 5e-7 s its e agrees with fem-impact's default (itself ≤ 2e-9 from DOP853 rtol
+    1e-12) to the fixed step's error (measured 2.3e-8 free, 3.3e-9 rigid): bound 1e-7."""
     pytest.importorskip("exudyn")
     import axial_exudyn
     import fem_impact
-    e, steps = axial_exudyn.coefficient(30, "RK44", 1e-6)
-    assert steps == round(axial_exudyn.END_TIME / 1e-6)
-    assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene("axial-free")).e, abs=1e-7)
+    e, steps = axial_exudyn.coefficient(30, "RK44", 5e-7, attachment=attachment)
+    assert steps == round(axial_exudyn.END_TIME / 5e-7)
+    assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene(scene)).e, abs=1e-7)

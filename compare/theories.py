@@ -46,10 +46,10 @@ def theory_overrides(scene, theory: str, count: int, scale: float = 1.0, rtol=No
 
 def theory_run(scene_name: str, theory: str, count: int, scale: float = 1.0, rtol=None,
                extra=None) -> TheoryRun:
-    """One simulation of the study (interpreted kernel unless `extra` says otherwise)."""
+    """One simulation of the study (the kernel as "auto" runs it: compiled where the process
+    enabled it, as the report does)."""
     base = load_scene(scene_name)
-    overrides = {"solver.jit": False, **theory_overrides(base, theory, count, scale, rtol),
-                 **(extra or {})}
+    overrides = {**theory_overrides(base, theory, count, scale, rtol), **(extra or {})}
     scene = load_scene(scene_name, overrides)
     body = scene.bodies[flexible_body(scene)]
     start = time.perf_counter()

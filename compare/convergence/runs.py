@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass
 from importlib import resources
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -210,6 +211,27 @@ def _compiled_kernel(runs: int, progress) -> bool:
     return True
 
 
+@dataclass(frozen=True)
+class SideTask:
+    """A computation that is not one run, done in the same pool as the runs: its record
+    `function(*args)` (JSON-able; `function` at module level, so that it pickles) is put
+    into the cache under `key`."""
+    key: str
+    label: str
+    function: Callable
+    args: tuple = ()
+
+
+def _side_worker(task: SideTask, compiled=False):
+    if compiled:
+        from fem_impact.solvers.kernel import jit
+        jit.enable()
+    try:
+        return task.function(*task.args), None
+    except Exception as exc:     # the caller computes it again where it is needed, to raise it
+        return None, f"{type(exc).__name__}: {exc}"
+
+
 def _worker(scene, overrides, compiled=False):
     if compiled:
         from fem_impact.solvers.kernel import jit
@@ -220,12 +242,15 @@ def _worker(scene, overrides, compiled=False):
         return None, f"{type(exc).__name__}: {exc}"
 
 
-def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
+def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True, side=(), computed=None) -> list:
     """Fill `cache` with the runs of `tasks` [(scene, overrides), ...] not yet in it, on
     `jobs` processes; progress: True (a bar), False, or a factory `f(total, label)` like
     `fem_impact.compare.progress.Progress.bar` (BLAS limited to one thread each: two multi-threaded BLAS processes
     on two cores run ~15x slower). Returns the error messages of failed tasks (the caller
-    reruns those to raise or handle them). Larger mode counts are started first."""
+    reruns those to raise or handle them). Larger mode counts are started first.
+
+    side: `SideTask`s not yet in the cache, computed in the same pool (started first: each
+    is longer than most runs); their keys are added to the set `computed` when given."""
     todo, seen = [], set()
     for scene, overrides in tasks:
         key = scene_key(load_scene(scene, list(overrides)))
@@ -233,13 +258,26 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
             seen.add(key)
             todo.append((scene, list(overrides)))
     todo.sort(key=lambda t: -max([_count(o) for o in t[1]] + [0]))
+    extra = [t for t in dict.fromkeys(side) if cache.get(t.key) is None]
     errors = []
-    if not todo:
+    if not todo and not extra:
         return errors
-    label = f"{len(todo)} runs on {jobs} process(es)"
+    label = f"{len(todo)} runs" + (f" and {len(extra)} other items" if extra else "") + \
+        f" on {jobs} process(es)"
     compiled = _compiled_kernel(len(todo), progress)
-    bar = progress(len(todo), label) if callable(progress) else (
-        ProgressBar(len(todo), label) if progress else None)
+    bar = progress(len(todo) + len(extra), label) if callable(progress) else (
+        ProgressBar(len(todo) + len(extra), label) if progress else None)
+
+    def side_done(task, record, error):
+        if record is not None:
+            cache.put(task.key, record)
+            cache.save()
+            if computed is not None:
+                computed.add(task.key)
+        else:
+            errors.append(f"{task.label}: {error}")
+        if bar:
+            bar.update(task.label + ("" if record is not None else " failed"))
 
     def done(task, record, error):
         if record is not None:
@@ -254,6 +292,8 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
                                if record else " failed"))
 
     if jobs <= 1:
+        for task in extra:
+            side_done(task, *_side_worker(task, compiled))
         for task in todo:
             done(task, *_worker(*task, compiled))
     else:
@@ -263,11 +303,13 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True) -> list:
         os.environ.update({k: "1" for k in BLAS_THREADS})
         try:
             with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-                futures = {pool.submit(_worker, *task, compiled): task for task in todo}
+                futures = {pool.submit(_side_worker, task, compiled): (side_done, task) for task in extra}
+                futures.update({pool.submit(_worker, *task, compiled): (done, task) for task in todo})
                 from concurrent.futures import as_completed
                 try:
                     for future in as_completed(futures):
-                        done(futures[future], *future.result())
+                        finish, task = futures[future]
+                        finish(task, *future.result())
                 except KeyboardInterrupt:       # Ctrl-C: stop now, not after the queued runs
                     _stop_workers(pool)
                     raise

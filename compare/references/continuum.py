@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fem_impact.compare.convergence.runs import code_fingerprint, flexible_body
+from fem_impact.compare.convergence.runs import SideTask, code_fingerprint, flexible_body
 from fem_impact.compare.references.problems import AxialImpact, PendulumImpact
 from fem_impact import load_scene
 from fem_impact.scene.description import RigidBody
@@ -175,35 +175,50 @@ def _reference_source() -> str:
 
 def direct_fe_estimate(problem: str, parameters, element_counts=None, cache=None) -> RouteEstimate:
     """Full FE model row: Richardson-extrapolated e∞ on `element_counts` (geometric)."""
-    from fem_impact.compare.references.direct_fe import direct_fe_convergence
     counts = tuple(element_counts or DIRECT_COUNTS[problem])
+    return _cached(cache, _key("direct", problem, parameters, counts),
+                   lambda: _direct_record(problem, parameters, counts))
 
-    def compute():
-        start = time.perf_counter()
-        conv = direct_fe_convergence(problem, counts, parameters=parameters)
-        element = "P2" if problem == "axial" else "Hermite"
-        return RouteEstimate(
-            "full FE model (no modal truncation)", float(conv.e_extrapolated),
-            float(conv.error_estimate),
-            f"{element}, N = {counts[0]}…{counts[-1]} elements, Richardson in h, rate "
-            f"{conv.rate:.2f}, Δt-extrapolated", time.perf_counter() - start).to_dict()
-    return _cached(cache, _key("direct", problem, parameters, counts), compute)
+
+def _direct_record(problem, parameters, counts) -> dict:
+    from fem_impact.compare.references.direct_fe import direct_fe_convergence
+    start = time.perf_counter()
+    conv = direct_fe_convergence(problem, counts, parameters=parameters)
+    element = "P2" if problem == "axial" else "Hermite"
+    return RouteEstimate(
+        "full FE model (no modal truncation)", float(conv.e_extrapolated),
+        float(conv.error_estimate),
+        f"{element}, N = {counts[0]}…{counts[-1]} elements, Richardson in h, rate "
+        f"{conv.rate:.2f}, Δt-extrapolated", time.perf_counter() - start).to_dict()
 
 
 def wave_estimate(parameters: AxialImpact, rtol: float = 1e-12, cache=None) -> RouteEstimate:
     """d'Alembert wave solution row (axial only)."""
-    from fem_impact.compare.references.wave import wave_solution
+    return _cached(cache, _key("wave", parameters, rtol), lambda: _wave_record(parameters, rtol))
 
-    def compute():
-        start = time.perf_counter()
-        p = parameters
-        w = wave_solution(p.striker_mass, p.striker_speed, p.length, p.density, p.area,
-                          p.youngs_modulus, p.stiffness, rtol=rtol, samples=3)
-        return RouteEstimate("wave solution (d'Alembert, exact rod)", float(w.e),
-                             float(w.e_error_estimate),
-                             f"DOP853 rtol {rtol:g}, {w.contact_intervals} contact phase(s)",
-                             time.perf_counter() - start).to_dict()
-    return _cached(cache, _key("wave", parameters, rtol), compute)
+
+def _wave_record(parameters, rtol) -> dict:
+    from fem_impact.compare.references.wave import wave_solution
+    start = time.perf_counter()
+    p = parameters
+    w = wave_solution(p.striker_mass, p.striker_speed, p.length, p.density, p.area,
+                      p.youngs_modulus, p.stiffness, rtol=rtol, samples=3)
+    return RouteEstimate("wave solution (d'Alembert, exact rod)", float(w.e),
+                         float(w.e_error_estimate),
+                         f"DOP853 rtol {rtol:g}, {w.contact_intervals} contact phase(s)",
+                         time.perf_counter() - start).to_dict()
+
+
+def reference_tasks(problem: str, parameters, direct_counts=None, wave_rtol: float = 1e-12) -> list:
+    """The reference rows of `continuum_table` as `SideTask`s (same keys), to compute beside
+    the runs in the report's pool."""
+    counts = tuple(direct_counts or DIRECT_COUNTS[problem])
+    tasks = [SideTask(_key("direct", problem, parameters, counts), f"full FE model ({problem})",
+                      _direct_record, (problem, parameters, counts))]
+    if problem == "axial":
+        tasks.append(SideTask(_key("wave", parameters, wave_rtol), "wave solution",
+                              _wave_record, (parameters, wave_rtol)))
+    return tasks
 
 
 def agreement(rows) -> tuple:

@@ -71,15 +71,28 @@ def crossover(rows):
     return None
 
 
-def _cached(data, kind, inputs, compute):
-    if data.store is None:
-        return compute()
+def _artefact(kind, inputs, function, args) -> artefacts.Artefact:
     key = artefacts.artifact_key(kind, inputs, modules=("fem_impact.compare.report.beyond",
                                                         "fem_impact.compare.convergence.cost"))
-    return data.store.get(kind, key, compute)
+    return artefacts.Artefact(kind, key, function, args)
 
 
-def _pareto(data, quick):
+def _cached(data, artefact):
+    if data.store is None:
+        return artefact.function(*artefact.args)
+    return data.store.artefact(artefact)
+
+
+def artefacts_of(quick) -> list:
+    """The section's cached artefacts, to compute beside the runs (`compute(side=...)`)."""
+    return [pareto_artefact(quick), maps_artefact(quick), plastic_artefact(quick)]
+
+
+def pareto_artefact(quick):
+    return _artefact("pareto", ("pareto", quick), _pareto, (quick,))
+
+
+def _pareto(quick):
     from fem_impact.compare.convergence import cost
     rtols = (1e-3, 1e-5, 1e-7) if quick else (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
     out = {}
@@ -91,7 +104,7 @@ def _pareto(data, quick):
 
 
 def accuracy_cost_blocks(data, quick):
-    fronts = _cached(data, "pareto", ("pareto", quick), lambda: _pareto(data, quick))
+    fronts = _cached(data, pareto_artefact(quick))
     from fem_impact.compare.report import figures as rf
     png = data.figure(rf.pareto_figure, fronts)
     rows = tuple((scene, method, r[0], r[1] * 1e3, r[2]) for scene, methods in fronts.items()
@@ -106,17 +119,21 @@ def accuracy_cost_blocks(data, quick):
             Table(("scene", "method", "rtol", "CPU ms", "|e − e_ref|"), rows))
 
 
-def maps_blocks(data, quick):
-    from fem_impact.sweeps.paper_maps import paper_restitution_maps
+def maps_artefact(quick):
     velocities = (0.5, 1.0, 2.0, 4.0) if quick else (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
     positions = (0.4, 0.6, 0.76, 0.96) if quick else (0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.76, 0.8, 0.9, 0.96)
+    return _artefact("maps", ("maps", velocities, positions), _maps, (velocities, positions))
 
-    def compute():
-        maps = paper_restitution_maps(velocities=velocities, positions=positions, jobs=1)
-        return {s: {k: (None if c is None else {"x": list(c.x), "e": list(c.e), "note": c.note})
-                    for k, c in m.items()} for s, m in maps.items()}
 
-    maps = _cached(data, "maps", ("maps", velocities, positions), compute)
+def _maps(velocities, positions):
+    from fem_impact.sweeps.paper_maps import paper_restitution_maps
+    maps = paper_restitution_maps(velocities=velocities, positions=positions, jobs=1)
+    return {s: {k: (None if c is None else {"x": list(c.x), "e": list(c.e), "note": c.note})
+                for k, c in m.items()} for s, m in maps.items()}
+
+
+def maps_blocks(data, quick):
+    maps = _cached(data, maps_artefact(quick))
     png = data.figure(_maps_png, maps)
     rows = tuple((scene, key.replace("_", " "), x, e) for scene, m in maps.items()
                  for key, c in m.items() if c for x, e in zip(c["x"], c["e"]))
@@ -138,10 +155,17 @@ def _maps_png(maps):
         return path.read_bytes()
 
 
+def plastic_artefact(quick):
+    velocities = (0.01, 0.1, 1.0, 10.0) if quick else tuple(float(v) for v in np.logspace(-2, 1, 13))
+    return _artefact("plastic", ("plastic", velocities), _plastic, (velocities,))
+
+
+def _plastic(velocities):
+    return {s: loss_split(s, velocities) for s in PLASTIC_SCENES}
+
+
 def plasticity_blocks(data, quick):
-    velocities = (0.01, 0.1, 1.0, 10.0) if quick else tuple(np.logspace(-2, 1, 13))
-    split = _cached(data, "plastic", ("plastic", velocities),
-                    lambda: {s: loss_split(s, velocities) for s in PLASTIC_SCENES})
+    split = _cached(data, plastic_artefact(quick))
     from fem_impact.compare.report import figures as rf
     png = data.figure(rf.loss_split_figure, split)
     cross = {s: crossover(rows) for s, rows in split.items()}

@@ -18,7 +18,9 @@ import json
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from fem_impact.compare.convergence.runs import code_fingerprint
+from typing import Callable
+
+from fem_impact.compare.convergence.runs import SideTask, code_fingerprint
 
 
 @functools.lru_cache(maxsize=None)
@@ -102,13 +104,34 @@ def plain(value):
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
+def value_record(function, args) -> dict:
+    """The cache record of an artefact: {"value": function(*args)} JSON round-tripped, so a
+    computed value looks exactly like a reused one."""
+    return {"value": json.loads(json.dumps(function(*args), default=plain))}
+
+
+@dataclasses.dataclass(frozen=True)
+class Artefact:
+    """One cached artefact: its kind, cache key, and `function(*args)` that computes it (at
+    module level, so that the report's pool can compute it beside the runs)."""
+    kind: str
+    key: str
+    function: Callable
+    args: tuple = ()
+
+    def side_task(self) -> SideTask:
+        return SideTask(self.key, self.kind, value_record, (self.function, self.args))
+
+
 class Artifacts:
-    """Reuse-or-compute on a RunCache, with counts per kind in `stats`."""
+    """Reuse-or-compute on a RunCache, with counts per kind in `stats`; `prefetched` holds
+    the keys computed by this report's pool (counted as computed, not reused)."""
 
     def __init__(self, cache):
         self.cache = cache
         self.stats = {}
         self.used = set()
+        self.prefetched = set()
 
     def count(self, kind: str, reused: int = 0, computed: int = 0):
         entry = self.stats.setdefault(kind, {"reused": 0, "computed": 0})
@@ -121,13 +144,17 @@ class Artifacts:
         self.used.add(key)
         record = self.cache.get(key) if self.cache is not None else None
         if record is not None:
-            self.count(kind, reused=1)
+            self.count(kind, **{"computed" if key in self.prefetched else "reused": 1})
             return record["value"]
-        value = json.loads(json.dumps(compute(), default=plain))
+        record = value_record(compute, ())
         self.count(kind, computed=1)
         if self.cache is not None:
-            self.cache.put(key, {"value": value})
-        return value
+            self.cache.put(key, record)
+        return record["value"]
+
+    def artefact(self, a: Artefact):
+        """`get` of an Artefact."""
+        return self.get(a.kind, a.key, lambda: a.function(*a.args))
 
     def prune(self, prefixes=ARTEFACT_PREFIXES):
         """Drop the cached artefacts of these kinds that this report did not use (they

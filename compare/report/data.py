@@ -15,7 +15,7 @@ import time
 from dataclasses import asdict, dataclass, field
 
 from fem_impact.compare.references.continuum import (DIRECT_COUNTS, QUICK_DIRECT_COUNTS, axial_problem,
-                               continuum_table, pendulum_problem, problem_kind)
+                               continuum_table, pendulum_problem, problem_kind, reference_tasks)
 from fem_impact.compare.convergence.study import (attachment_agreement, convergence_study, mesh_study,
                                  mesh_tasks, mode_counts, study_tasks)
 from fem_impact.compare.convergence.runs import flexible_body, prefetch, scene_key
@@ -139,12 +139,33 @@ def _count_keys(cache, prefix=""):
     return sum(1 for k in cache.runs if k.startswith(prefix))
 
 
+def _side_tasks(data, settings):
+    """What the report computes besides the runs, in the same pool: the continuum
+    references and the cached artefacts of the sections beyond the paper."""
+    from fem_impact.compare.report import beyond, theories
+    tasks = [t for kind, params in _problems(data) for t in reference_tasks(
+        kind, params, settings.direct_counts[kind], settings.wave_rtol)]
+    return tasks + [a.side_task() for a in beyond.artefacts_of(settings.quick)
+                    + theories.artefacts_of(settings.quick)]
+
+
+def _problems(data):
+    """[(continuum problem kind, its parameters)] of the report's scenes, axial first."""
+    out = []
+    for kind in ("axial", "transverse"):
+        members = [sd for sd in data if sd.problem == kind]
+        if members:
+            out.append((kind, (axial_problem if kind == "axial" else pendulum_problem)(members[0].scene)))
+    return out
+
+
 def _simulations(data, settings, cache, jobs, progress, store, notes):
     tasks = [task for sd in data for task in _tasks(sd, settings)]
     before = _count_keys(cache)
-    for error in prefetch(tasks, cache, jobs, progress.bar):
+    for error in prefetch(tasks, cache, jobs, progress.bar, side=_side_tasks(data, settings),
+                          computed=store.prefetched):
         notes.append(f"run failed in the parallel phase (retried below): {error}")
-    computed = _count_keys(cache) - before
+    computed = _count_keys(cache) - before - len(store.prefetched)
     unique = len({(scene, tuple(o)) for scene, o in tasks})
     store.count("simulations", reused=max(unique - computed, 0), computed=computed)
 
@@ -187,13 +208,13 @@ def _agreements(data):
 
 
 def _continuum(data, settings, cache, progress, store):
-    kinds = [k for k in ("axial", "transverse") if any(sd.problem == k for sd in data)]
-    before = _count_keys(cache, "ref-")
+    problems = _problems(data)
+    kinds = [kind for kind, _ in problems]
+    before = _count_keys(cache, "ref-") - sum(1 for k in store.prefetched if k.startswith("ref-"))
     tables = {}
     with progress.phase("continuum references (full FE model, wave)", len(kinds)) as phase:
-        for kind in kinds:
+        for kind, params in problems:
             members = [sd for sd in data if sd.problem == kind]
-            params = (axial_problem if kind == "axial" else pendulum_problem)(members[0].scene)
             studies = [sd.study for sd in members] + [sd.fe_study for sd in members]
             tables[kind] = continuum_table(kind, params, studies,
                                            direct_counts=settings.direct_counts[kind],

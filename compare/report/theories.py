@@ -115,11 +115,16 @@ def _paper(rows, reference, count):
             if d["count"] == count and d["scale"] == 1.0}
 
 
+def artefacts_of(quick) -> list:
+    """The section's one cached artefact, to compute beside the runs (`compute(side=...)`)."""
+    key = artefacts.artifact_key("theories", ("theories", study_settings(quick), RTOL), modules=MODULES)
+    return [artefacts.Artefact("theories", key, compute, (quick,))]
+
+
 def _cached(data, quick):
     if data.store is None:
         return compute(quick)
-    key = artefacts.artifact_key("theories", ("theories", study_settings(quick), RTOL), modules=MODULES)
-    return data.store.get("theories", key, lambda: compute(quick))
+    return data.store.artefact(artefacts_of(quick)[0])
 
 
 def _signed(value):

@@ -76,3 +76,16 @@ def test_exudyn_model_agrees_with_the_kernel(scene, attachment):
     e, steps = axial_exudyn.coefficient(30, "RK44", 5e-7, attachment=attachment)
     assert steps == round(axial_exudyn.END_TIME / 5e-7)
     assert e == pytest.approx(fem_impact.simulate(fem_impact.load_scene(scene)).e, abs=1e-7)
+
+
+@pytest.mark.timeout(300)
+def test_rtol_calibration_finds_the_default():
+    """benchmarks/rtol_calibration.py on the default and the next looser rtol: the default
+    meets the documented 1e-8 on every built-in scene and 2e-6 does not (transverse-rigid
+    3.0e-8, measured), so the verdict names the default."""
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "rtol_calibration.py"),
+                          "--rtols", "1e-6", "2e-6"], capture_output=True, text=True, timeout=280,
+                         env=env)
+    assert out.returncode == 0, out.stderr
+    assert "within 1e-08 on every built-in scene: rtol 1e-06 (the default)" in out.stdout

@@ -22,6 +22,7 @@ from fem_impact.scene.text import builtin_scenes
 pytestmark = pytest.mark.validation
 GOLDEN = json.loads((Path(__file__).parent / "golden.json").read_text(encoding="utf-8"))
 SCENES = sorted(GOLDEN["scenes"])
+DOCUMENTED_ACCURACY = 1e-8      # |Δe| at the default rtol, docs/kernel.md §3
 
 
 def test_every_builtin_scene_has_a_golden_made_by_dop853_at_1e_12():
@@ -48,12 +49,15 @@ def velocity_errors(result, golden):
 
 @pytest.mark.parametrize("scene", SCENES)
 def test_default_method_matches_the_golden(run_scene, scene):
-    """The default method (modal-collocation at its default rtol 1e-6) to 1e-7 in e.
+    """The default method (modal-collocation at its default rtol 1e-6) to the documented
+    accuracy of e, 1e-8 (docs/kernel.md §3).
 
     Measured against the goldens: |Δe| = 1.8e-9 (axial-free), 2.5e-10 (axial-rigid),
-    7.3e-9 (free-beam), 2.2e-10 (transverse-free), 6.6e-10 (transverse-rigid): the kernel's
-    documented error at default rtol (~1e-9 to 1e-8, docs/kernel.md §3), so 1e-7 leaves a
-    margin of 14 over the worst scene. V and ω relative to their scale: ≤ 1.8e-8 except
+    7.3e-9 (free-beam), 2.2e-10 (transverse-free), 6.6e-10 (transverse-rigid); the default
+    is the loosest rtol that meets 1e-8 on every scene (benchmarks/rtol_calibration.py: at
+    2e-6 transverse-rigid is 3.0e-8 off). The margin over free-beam is 1.4, and the error
+    is the integrator's, the same on any BLAS to its round-off (~1e-12): a change that
+    makes the default less accurate fails here. V and ω relative to their scale: ≤ 1.8e-8 except
     transverse-rigid's V_x (3.5e-7 m/s on a scale of 0.93 m/s, 3.8e-7: the clamped frame's
     component along the beam, which the kernel's default steps resolve least well), so
     1e-6 for velocities (margin 2.6 there, ≥ 50 elsewhere). The rtol-1e-8 test below holds
@@ -61,7 +65,7 @@ def test_default_method_matches_the_golden(run_scene, scene):
     result, golden = run_scene(scene), GOLDEN["scenes"][scene]
     assert result.solver["method"] == "modal-collocation"
     assert result.main_contact["intervals_count"] == golden["intervals_count"]
-    assert result.e == pytest.approx(golden["e"], abs=1e-7)
+    assert result.e == pytest.approx(golden["e"], abs=DOCUMENTED_ACCURACY)
     v_error, w_error = velocity_errors(result, golden)
     assert v_error < 1e-6 and w_error < 1e-6
 

@@ -29,7 +29,8 @@ def time_scales(system):
         model = rigid_model(system, k, q)
         v = -normal_relative_velocity(model, rigid_velocities(system, model, q, qd))
         if v > 0:
-            m_hat = effective_mass(model.mass_matrix, model.incidence, model.normal)
+            m_hat = system.structural(("effective_mass", k), lambda: effective_mass(
+                model.mass_matrix, model.incidence, model.normal))        # the model at q_base
             speed = max(speed, v)
             duration = min(duration, hertz_contact_time(m_hat, contact.stiffness, v))
     if speed == 0.0:
@@ -94,10 +95,11 @@ def simulate_system(system, wall=None) -> SimulationResult:
 def initial_contacts(system):
     """(contacts active at t = 0, time until the last approaching gap closes in rigid
     motion); refuses bodies that overlap at t = 0 beyond round-off."""
-    y0 = system.initial_state()
-    indentation0 = system.indentations(y0)
-    rates = system.indentation_rates(y0)
     q0 = system.q_base
+    gradients = system.structural("indentation_gradients", lambda: [
+        c.indentation_gradient(system.models, q0) for c in system.contacts])
+    indentation0 = np.array([gamma for gamma, _ in gradients])
+    rates = np.array([grad @ system.qd_base for _, grad in gradients])
     for contact, gamma in zip(system.contacts, indentation0):
         if gamma > OVERLAP_ROUND_OFF * (1.0 + np.abs(q0).max()):
             a, b = contact.points(system.models, q0)
@@ -142,6 +144,10 @@ def cost_floor(system) -> CostFloor:
     eigenvalue of K x = λ M₀ x (Rayleigh's quotient over a subspace) and the modal block
     of M₀ is diagonal, so these ω bound the Form's highest frequencies from below: steps
     estimated from them are at most those from the Form."""
+    return system.structural("cost_floor", lambda: _cost_floor(system))
+
+
+def _cost_floor(system) -> CostFloor:
     from fem_impact.solvers.kernel.form import coupled_period, decoupled, reduced_linear_part
     M0, K, _ = reduced_linear_part(system)
     elastic = K > 0.0

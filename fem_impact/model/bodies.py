@@ -182,8 +182,13 @@ class FlexibleModel:
         natural frequencies (rad/s)."""
         return [{"family": ms.family, "theory": ms.theory, "count": ms.count,
                  "source": ms.source, "description": ms.description,
-                 "frequencies_rad_s": omega.tolist()}
-                for ms, omega in zip(self.modes, self.set_frequencies())]
+                 "frequencies_rad_s": list(omega)}
+                for ms, omega in zip(self.modes, self._frequency_lists)]
+
+    @functools.cached_property
+    def _frequency_lists(self):
+        """`set_frequencies` as lists of floats, once per model (`mode_summary` copies them)."""
+        return tuple(omega.tolist() for omega in self.set_frequencies())
 
     def contact_point(self, position, outward):
         """(x, y, S) of the contact point at material coordinate `position`: the mid-line."""
@@ -206,9 +211,15 @@ def flexible_model(body: FlexibleBody) -> FlexibleModel:
     so the same body gives the same read-only model: a loop over `simulate` of one scene,
     or a sweep that varies anything but this body, builds it once (FE modes read mesh
     files, and other theories may be plugged in: those are built every time)."""
-    if body.theory in LINE_THEORIES and all(s.source == "analytic" for s in body.mode_specs):
+    if model_is_pure(body):
         return _analytic_line_model(body)
     return builder(body.theory)(body)
+
+
+def model_is_pure(body: FlexibleBody) -> bool:
+    """True when `flexible_model(body)` depends on the description alone (a line body of
+    analytic modes), so it may be built once and shared."""
+    return body.theory in LINE_THEORIES and all(s.source == "analytic" for s in body.mode_specs)
 
 
 @functools.lru_cache(maxsize=64)

@@ -8,7 +8,8 @@ side costs O(n).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections import OrderedDict
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -17,7 +18,7 @@ from fem_impact.model import equations
 
 from fem_impact.model import motion
 from fem_impact.model.equations import rotation
-from fem_impact.model.bodies import FlexibleModel, flexible_model, rigid_body_model
+from fem_impact.model.bodies import FlexibleModel, flexible_model, model_is_pure, rigid_body_model
 from fem_impact.contact.hertz import hertz_energy
 from fem_impact.model.contact_geometry import ContactModel, Side
 from fem_impact.errors import SceneError
@@ -41,6 +42,18 @@ class System:
     applicable: dict                 # effect -> the scene has the term at all
     gravity: np.ndarray
     theta0: tuple
+    # what depends on the structure only (every field but qd_base): shared by the systems
+    # `build_system` makes of scenes that differ in initial velocities alone; not an init
+    # field, so `dataclasses.replace` (another model, another q_base) starts an empty one
+    _structural: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def structural(self, key, build):
+        """`build()` once per structure (`key` names it): for values that depend on the
+        models, positions, contacts and effects of the system, never on its velocities."""
+        store = self._structural
+        if key not in store:
+            store[key] = build()
+        return store[key]
 
     @property
     def nfree(self):
@@ -67,6 +80,9 @@ class System:
     def _plan(self):
         """Per body (fixed per scene): slice, model, flexible, θ moves, θ₀, free reference
         indices (local) and the positions of its free coordinates in the reduced vector."""
+        return self.structural("plan", self._build_plan)
+
+    def _build_plan(self):
         position = {int(j): k for k, j in enumerate(self.free)}
         out = []
         for i, (o, m) in enumerate(zip(self.offsets, self.models)):
@@ -81,7 +97,7 @@ class System:
     def layout(self):
         """The scene as flat arrays for `fem_impact.model.motion` (and the kernel)."""
         from fem_impact.model.layout import build_layout
-        return build_layout(self)
+        return self.structural("layout", lambda: build_layout(self))._replace(qd_base=self.qd_base.copy())
 
     def inertia_rows(self, i, q, qd=None):
         """(M_rr, M_rf, Q_v) of flexible body i with the scene's effects."""
@@ -152,9 +168,57 @@ def resolve_effects(scene: Scene, models):
     return applicable, simulated
 
 
+STRUCTURES_KEPT = 32             # structures (scenes but for their velocities) `build_system` keeps
+_STRUCTURES = OrderedDict()
+_VELOCITIES = ("velocity", "angular_velocity")
+
+
+def structure_key(scene: Scene):
+    """What a System depends on besides the bodies' initial velocities, as a hashable key;
+    None when the scene cannot be kept: a flexible body whose model is built anew each time
+    (`bodies.model_is_pure`: FE modes read files) or a field that is not hashable."""
+    bodies = []
+    for name, body in scene.bodies.items():
+        if isinstance(body, FlexibleBody) and not model_is_pure(body):
+            return None
+        bodies.append((name, type(body), tuple(v for k, v in vars(body).items() if k not in _VELOCITIES)))
+    key = (tuple(bodies), tuple(scene.contacts.items()), tuple(scene.gravity), tuple(scene.effects.items()))
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    return key
+
+
 def build_system(scene: Scene) -> System:
+    """The System of a scene. Scenes that differ only in the bodies' initial velocities (a
+    loop over `simulate`, a sweep over velocities) share one structure: its models, checks
+    and `System.structural` values are built once (the last STRUCTURES_KEPT kept)."""
+    key = structure_key(scene)
+    template = _STRUCTURES.get(key) if key is not None else None
+    if template is None:
+        system = _assemble(scene)
+        if key is not None:
+            _STRUCTURES[key] = system
+            if len(_STRUCTURES) > STRUCTURES_KEPT:
+                _STRUCTURES.popitem(last=False)
+        return system
+    _STRUCTURES.move_to_end(key)
+    system = replace(template, scene=scene, qd_base=_initial_velocities(scene, template.models))
+    object.__setattr__(system, "_structural", template._structural)
+    return system
+
+
+def _initial_velocities(scene: Scene, models):
+    qd0 = []
+    for body, model in zip(scene.bodies.values(), models):
+        qd0 += [*body.velocity, body.angular_velocity] + [0.0] * (model.ndof - 3)
+    return np.array(qd0)
+
+
+def _assemble(scene: Scene) -> System:
     names = tuple(scene.bodies)
-    models, offsets, q0, qd0, free, theta0 = [], [], [], [], [], []
+    models, offsets, q0, free, theta0 = [], [], [], [], []
     offset = 0
     for name in names:
         body = scene.bodies[name]
@@ -167,14 +231,14 @@ def build_system(scene: Scene) -> System:
         offsets.append(offset)
         theta0.append(body.angle)
         q0 += [*body.position, body.angle] + [0.0] * (model.ndof - 3)
-        qd0 += [*body.velocity, body.angular_velocity] + [0.0] * (model.ndof - 3)
         free += [offset + j for j in range(model.ndof) if j >= 3 or _COORDS[j] not in held]
         offset += model.ndof
-    q0, qd0 = np.array(q0), np.array(qd0)
+    q0 = np.array(q0)
     contacts = tuple(_contact_model(c, names, models, offsets, q0) for c in scene.contacts.values())
     applicable, effects = resolve_effects(scene, models)
-    system = System(scene, names, tuple(models), tuple(offsets), np.array(free), q0, qd0,
-                    contacts, effects, applicable, np.array(scene.gravity), tuple(theta0))
+    system = System(scene, names, tuple(models), tuple(offsets), np.array(free), q0,
+                    _initial_velocities(scene, models), contacts, effects, applicable,
+                    np.array(scene.gravity), tuple(theta0))
     _check_mass_matrix(system)
     return system
 

@@ -33,13 +33,17 @@ class StateMomenta:
     by the energy balance and the momentum totals (the nonlinear scenes' per-state path)."""
 
     def __init__(self, system, states):
-        self.system, self.states, self._rows = system, np.asarray(states), None
+        self.system, self.states, self._rows = system, np.asarray(states), {}
+
+    def at(self, j):
+        """`body_momenta` of state j."""
+        if j not in self._rows:
+            self._rows[j] = body_momenta(self.system, *self.system.full(self.states[j]))
+        return self._rows[j]
 
     @property
     def rows(self):
-        if self._rows is None:
-            self._rows = [body_momenta(self.system, *self.system.full(y)) for y in self.states]
-        return self._rows
+        return [self.at(j) for j in range(len(self.states))]
 
 
 def energy_totals(system, form, states, ledger=None, momenta=None):
@@ -73,8 +77,9 @@ def frame_drifts(system, states):
     full = np.tile(system.q_base, (len(states), 1))
     full[:, system.free] = states[:, :system.nfree]
     out = {}
-    for i, name in enumerate(system.names):
-        row = frame_drift_row(system, i)
+    rows = system.structural("frame_drift_rows", lambda: [frame_drift_row(system, i)
+                                                          for i in range(len(system.names))])
+    for i, (name, row) in enumerate(zip(system.names, rows)):
         o = system.offsets[i]
         out[name] = 0.0 if row is None else float(np.abs(full[:, o + 3:o + 3 + len(row)] @ row).max())
     return out
@@ -86,13 +91,19 @@ def linear_momenta(system, states, axes, momenta=None):
     states = np.asarray(states)
     n = system.nfree
     if system.constant_mass:
-        M = system.mass_matrix(system.q_base)
-        rows = np.zeros((2, n))
-        for o in system.offsets:
-            rows += M[o:o + 2][:, system.free]
+        rows = system.structural("momentum_rows", lambda: _momentum_rows(system))
         return (states[:, n:2 * n] @ rows.T)[:, axes]
     rows = (momenta or StateMomenta(system, states)).rows
     return np.array([linear_momentum(system, *system.full(y), momenta=m) for y, m in zip(states, rows)])[:, axes]
+
+
+def _momentum_rows(system):
+    """(2, reduced coordinates): the total linear momentum is rows @ ẋ (constant mass)."""
+    M = system.mass_matrix(system.q_base)
+    rows = np.zeros((2, system.nfree))
+    for o in system.offsets:
+        rows += M[o:o + 2][:, system.free]
+    return rows
 
 
 def angular_momenta(system, states, momenta=None):
@@ -117,8 +128,8 @@ def conservation(system, states, momenta=None):
     held = [set(system.held(i)) for i in range(len(system.models))]
     out = {}
     states = np.asarray(states)
-    q0, qd0 = system.full(states[0])
-    body_p = [m.momenta(system.block(i, q0), system.block(i, qd0))[0] for i, m in enumerate(system.models)]
+    q0, _ = system.full(states[0])
+    body_p = [p for p, *_ in (momenta or StateMomenta(system, states)).at(0)]
     p_scale = sum(np.linalg.norm(b) for b in body_p)      # Σ|p_b|: nonzero when anything moves
     axes = [j for j, axis in enumerate(("x", "y")) if not any(axis in h for h in held)]
     if axes:

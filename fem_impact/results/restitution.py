@@ -43,7 +43,22 @@ def _components(system, i):
     return tuple(k for k, c in enumerate(("x", "y", "theta")) if c not in held)
 
 
+RIGID_MODELS_KEPT = 8           # per structure: q_base and the first touches of recent runs
+
+
 def rigid_model(system, contact_index: int, q) -> RigidModel:
+    """The rigid model of contact `contact_index` at configuration q; a function of the
+    structure and q alone, kept per structure for the last few q (`System.structural`)."""
+    kept = system.structural("rigid_models", dict)
+    key = (contact_index, q.tobytes())
+    if key not in kept:
+        if len(kept) >= RIGID_MODELS_KEPT:
+            kept.pop(next(iter(kept)))
+        kept[key] = _rigid_model(system, contact_index, q)
+    return kept[key]
+
+
+def _rigid_model(system, contact_index: int, q) -> RigidModel:
     contact = system.contacts[contact_index]
     point_a, point_b = contact.points(system.models, q)
     masses, labels, columns, blocks = [], [], {}, []

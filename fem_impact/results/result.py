@@ -89,13 +89,14 @@ class _Velocities(dict):
     """The bodies' rigid-equivalent velocities at states of the run, by time (s), each
     evaluated once: the contacts and the bodies read the same ones."""
 
-    def __init__(self, system, traj):
+    def __init__(self, system, traj, momenta):
         super().__init__()
-        self.system, self.traj = system, traj
+        self.system, self.traj, self.momenta = system, traj, momenta    # momenta: StateMomenta
 
     def __missing__(self, t):
-        q, qd = self.system.full(_state_at(self.traj, t))
-        self[t] = rigid_equivalent_velocities(self.system, q, qd)
+        y = _state_at(self.traj, t)
+        at = self.momenta.at(0) if y is self.traj.states[0] else body_momenta(self.system, *self.system.full(y))
+        self[t] = rigid_equivalent_velocities(self.system, None, None, at)
         return self[t]
 
 
@@ -146,7 +147,9 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     y_end = traj.states[-1]
     separations = [e for e in traj.events if e[2] < 0]
     y_after = separations[-1][3] if separations else y_end
-    velocities = _Velocities(system, traj)
+    states = np.asarray(traj.states)                  # one array, read by every diagnostic
+    momenta = diagnostics.StateMomenta(system, states)     # shared, where per state
+    velocities = _Velocities(system, traj, momenta)
     momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's
     velocities_after = rigid_equivalent_velocities(system, None, None, momenta_after)
     contacts = {}
@@ -159,7 +162,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     t_first = contacts[main]["intervals"][0][0]
     last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
     q3, qd3 = system.full(_state_at(traj, last[-1])) if last else system.full(y_after)
-    drift = diagnostics.frame_drifts(system, traj.states)
+    drift = diagnostics.frame_drifts(system, states)
     bodies = {name: {
         "velocity_before": velocities[t_first][i].tolist(),
         "velocity_after": velocities_after[i].tolist(),
@@ -169,8 +172,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
     # gravity potential's arbitrary origin does not scale the error
     ledger = getattr(traj, "ledger", None)
-    momenta = diagnostics.StateMomenta(system, traj.states)     # shared, where per state
-    energies, scale = diagnostics.energy_totals(system, form, traj.states, ledger, momenta)
+    energies, scale = diagnostics.energy_totals(system, form, states, ledger, momenta)
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
@@ -182,7 +184,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         e_reference_velocities=contacts[main]["e_reference_velocities"],
         contacts=contacts, bodies=bodies, energy=final,
         energy_error=energy_error,
-        conservation=diagnostics.conservation(system, traj.states, momenta),
+        conservation=diagnostics.conservation(system, states, momenta),
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
         modes=modes,

@@ -33,7 +33,12 @@ Form = namedtuple("Form", [
 
 
 def reduced_linear_part(system):
-    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0."""
+    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0 (built once per
+    structure, `System.structural`: read, never write)."""
+    return system.structural("reduced_linear_part", lambda: _reduced_linear_part(system))
+
+
+def _reduced_linear_part(system):
     N = system.nfree
     M0 = np.zeros((N, N))
     K = np.zeros(N)
@@ -95,7 +100,19 @@ def _eigen(M, K, C):
 
 
 def build_form(system, speed, duration) -> Form:
-    """The modal form; `speed` (m/s) and `duration` (s) are the impact's scales."""
+    """The modal form; `speed` (m/s) and `duration` (s) are the impact's scales. All but
+    these scales depends on the structure only, so it is built once per structure
+    (`System.structural`) and shared, read-only by convention, by the forms made from it."""
+    base = system.structural("form", lambda: _modal_form(system))
+    return base._replace(speed=float(speed), duration=float(duration),
+                         force_scale=float(force_scale(system, speed, duration)),
+                         energy_scale=0.5 * min(m.mass for m in system.models) * speed ** 2,
+                         **dict(zip(Form._fields[-5:], contact_laws(system, speed))))
+
+
+def _modal_form(system) -> Form:
+    """The Form but for the impact's scales (speed, duration, force and energy scales, the
+    contact laws, which read the approach speed): NaN and None there."""
     M0, K, Cd = reduced_linear_part(system)
     free_mode = decoupled(M0) & (K > 0)
     e_idx = np.nonzero(free_mode)[0]
@@ -134,11 +151,10 @@ def build_form(system, speed, duration) -> Form:
     return Form(len(w), w, z, w == 0.0, len(r_idx), r_idx, e_idx, phi_r, phi_r_inv, e_scale,
                 np.array(beta).reshape(len(system.contacts), len(w)), np.array(offset),
                 g_modal, is_linear(system) and proportional, proportional,
-                float(speed), float(duration), float(force_scale(system, speed, duration)),
-                0.5 * min(m.mass for m in system.models) * speed ** 2,
+                np.nan, np.nan, np.nan, np.nan,
                 np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
                 bool(system.effects["modal_damping"]), Cd, coupled_period(system, w_r),
-                np.ascontiguousarray(damping_off), *contact_laws(system, speed))
+                np.ascontiguousarray(damping_off), *(None,) * 5)
 
 
 def contact_laws(system, speed):

@@ -147,7 +147,8 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     y_end = traj.states[-1]
     separations = [e for e in traj.events if e[2] < 0]
     y_after = separations[-1][3] if separations else y_end
-    states = np.asarray(traj.states)                  # one array, read by every diagnostic
+    # one array, read by every diagnostic
+    states = traj.state_array if hasattr(traj, "state_array") else np.asarray(traj.states)
     momenta = diagnostics.StateMomenta(system, states)     # shared, where per state
     velocities = _Velocities(system, traj, momenta)
     momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's

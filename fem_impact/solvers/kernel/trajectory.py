@@ -77,6 +77,11 @@ class KernelTrajectory:
     @cached_property
     def states(self):
         """Physical state rows [x, ẋ, dissipated] at every step start and at the end."""
+        return list(self.state_array)
+
+    @cached_property
+    def state_array(self):
+        """`states` as one array (states, 2n + 1)."""
         R, F = self.record, self.form
         eta = np.vstack([R.eta, self.eta_end[None]])
         vel = np.vstack([R.vel, self.vel_end[None]])
@@ -84,7 +89,7 @@ class KernelTrajectory:
         out[:, :F.n] = to_physical(F, eta.T).T
         out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
         out[:, -1] = np.append(R.damping, self.damping_end)
-        return list(out)
+        return out
 
     @cached_property
     def events(self):

@@ -8,6 +8,7 @@ side costs O(n).
 
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -168,8 +169,13 @@ def resolve_effects(scene: Scene, models):
     return applicable, simulated
 
 
-STRUCTURES_KEPT = 32             # structures (scenes but for their velocities) `build_system` keeps
+# structures (scenes but for their velocities) `build_system` keeps: at most this many, and
+# while the sum of their squared reduced sizes N² stays within the budget (a clamped frame's
+# form holds dense N × N matrices: 4e6 is one of 2000 coordinates, ~32 MB each)
+STRUCTURES_KEPT = 32
+STRUCTURE_BUDGET = 4_000_000
 _STRUCTURES = OrderedDict()
+_LOCK = threading.Lock()
 _VELOCITIES = ("velocity", "angular_velocity")
 
 
@@ -195,18 +201,26 @@ def build_system(scene: Scene) -> System:
     loop over `simulate`, a sweep over velocities) share one structure: its models, checks
     and `System.structural` values are built once (the last STRUCTURES_KEPT kept)."""
     key = structure_key(scene)
-    template = _STRUCTURES.get(key) if key is not None else None
+    with _LOCK:
+        template = _STRUCTURES.get(key) if key is not None else None
+        if template is not None:
+            _STRUCTURES.move_to_end(key)
     if template is None:
         system = _assemble(scene)
         if key is not None:
-            _STRUCTURES[key] = system
-            if len(_STRUCTURES) > STRUCTURES_KEPT:
-                _STRUCTURES.popitem(last=False)
+            _keep(key, system)
         return system
-    _STRUCTURES.move_to_end(key)
     system = replace(template, scene=scene, qd_base=_initial_velocities(scene, template.models))
     object.__setattr__(system, "_structural", template._structural)
     return system
+
+
+def _keep(key, system):
+    with _LOCK:
+        _STRUCTURES[key] = system
+        while len(_STRUCTURES) > 1 and (len(_STRUCTURES) > STRUCTURES_KEPT or sum(
+                s.nfree ** 2 for s in _STRUCTURES.values()) > STRUCTURE_BUDGET):
+            _STRUCTURES.popitem(last=False)
 
 
 def _initial_velocities(scene: Scene, models):

@@ -13,6 +13,7 @@ only to refuse it.
 
 from __future__ import annotations
 
+import functools
 import sys
 from collections.abc import Mapping
 from importlib import resources
@@ -81,9 +82,11 @@ def read_scene_table(name_or_path) -> tuple[dict, str]:
 
 
 def parse_toml(text: str, source: str, field: str = "scene") -> dict:
-    """TOML text -> table; SceneError(field) naming `source` if it cannot be read."""
+    """TOML text -> table; SceneError(field) naming `source` if it cannot be read. Each
+    text is parsed once (the last PARSED_KEPT kept, keyed on the text itself, so an edited
+    file is parsed anew); every caller gets a table of its own to change."""
     try:
-        return tomllib.loads(text)
+        return _own_copy(_parsed(text))
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(field, f"{source} is not valid TOML: {exc}") from None
     except RecursionError:                 # tomllib parses nested arrays recursively
@@ -92,6 +95,24 @@ def parse_toml(text: str, source: str, field: str = "scene") -> dict:
     except ValueError as exc:              # e.g. an integer of more than 4300 digits
         raise SceneError(field, f"{source} has a value that cannot be read: "
                          f"{f.clip(str(exc))}") from None
+
+
+PARSED_KEPT = 64
+
+
+@functools.lru_cache(maxsize=PARSED_KEPT)
+def _parsed(text: str) -> dict:
+    return tomllib.loads(text)
+
+
+def _own_copy(value):
+    """A copy of a parsed table: its tables and arrays new, its values (numbers, strings,
+    dates: immutable) shared."""
+    if isinstance(value, dict):
+        return {k: _own_copy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_own_copy(v) for v in value]
+    return value
 
 
 def parse_override(assignment: str) -> tuple[str, object]:

@@ -114,3 +114,17 @@ def test_forms_of_one_structure_share_the_modes_and_take_their_own_scales():
     assert (slow.speed, slow.duration, fast.speed, fast.duration) == (1.0, 2e-4, 3.0, 1e-4)
     assert fast.force_scale == pytest.approx(6.0 * slow.force_scale, rel=1e-15)
     assert fast.energy_scale == pytest.approx(9.0 * slow.energy_scale, rel=1e-15)
+
+
+def test_structures_are_kept_within_the_count_and_the_size_budget(monkeypatch):
+    system_module._STRUCTURES.clear()
+    small, larger = scene(), scene("bodies.rod.modes.count=6")
+    monkeypatch.setattr(system_module, "STRUCTURE_BUDGET", build_system(small).nfree ** 2)
+    assert build_system(small)._structural is build_system(small)._structural       # kept
+    build_system(larger)                       # over the budget with both: the older one goes
+    assert list(system_module._STRUCTURES) == [structure_key(larger)]
+    monkeypatch.setattr(system_module, "STRUCTURE_BUDGET", 10 ** 9)
+    monkeypatch.setattr(system_module, "STRUCTURES_KEPT", 2)
+    for count in (3, 5, 7):
+        build_system(scene(f"bodies.rod.modes.count={count}"))
+    assert len(system_module._STRUCTURES) == 2

@@ -33,12 +33,7 @@ Form = namedtuple("Form", [
 
 
 def reduced_linear_part(system):
-    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0 (built once per
-    structure, `System.structural`: read, never write)."""
-    return system.structural("reduced_linear_part", lambda: _reduced_linear_part(system))
-
-
-def _reduced_linear_part(system):
+    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0."""
     N = system.nfree
     M0 = np.zeros((N, N))
     K = np.zeros(N)

@@ -135,16 +135,19 @@ class KernelTrajectory:
         return float(R.gamma[steps, k].max()), force
 
 
+SIGNS = np.array([[1.0], [-1.0]])          # the two roots of P', one per row of the stack
+
+
 def cubic_maxima(values):
     """Per row of node values (S, 4): the cubic's largest value on [0, 1]."""
     c = values @ LAG                              # monomial coefficients in s, per row
     best = np.maximum(c[:, 0], c.sum(axis=1))     # s = 0 and s = 1
-    a, b, d = 3.0 * c[:, 3], 2.0 * c[:, 2], c[:, 1]     # P'(s) = a s² + b s + d
+    c0, c1, c2, c3 = c.T
+    a, b, d = 3.0 * c3, 2.0 * c2, c1              # P'(s) = a s² + b s + d
     disc = b * b - 4.0 * a * d
-    root = np.sqrt(np.where(disc >= 0.0, disc, 0.0))
-    for sign in (1.0, -1.0):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = np.where(a != 0.0, (-b + sign * root) / (2.0 * a), np.where(b != 0.0, -d / b, 0.0))
-        s = np.where((disc >= 0.0) & (s > 0.0) & (s < 1.0), s, 0.0)
-        best = np.maximum(best, c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3])))
-    return best
+    real = disc >= 0.0
+    root = np.sqrt(np.where(real, disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):   # both roots at once: (2, S)
+        s = np.where(a != 0.0, (-b + SIGNS * root) / (2.0 * a), np.where(b != 0.0, -d / b, 0.0))
+    s = np.where(real & (s > 0.0) & (s < 1.0), s, 0.0)
+    return np.maximum(best, (c0 + s * (c1 + s * (c2 + s * c3))).max(axis=0))

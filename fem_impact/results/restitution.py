@@ -6,6 +6,7 @@ reference point: the centre of mass of a free body, the pin of a pinned one.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,13 +50,14 @@ RIGID_MODELS_KEPT = 8           # per structure: q_base and the first touches of
 def rigid_model(system, contact_index: int, q) -> RigidModel:
     """The rigid model of contact `contact_index` at configuration q; a function of the
     structure and q alone, kept per structure for the last few q (`System.structural`)."""
-    kept = system.structural("rigid_models", dict)
+    kept = system.structural("rigid_models", OrderedDict)
     key = (contact_index, q.tobytes())
-    if key not in kept:
-        if len(kept) >= RIGID_MODELS_KEPT:
-            kept.pop(next(iter(kept)))
-        kept[key] = _rigid_model(system, contact_index, q)
-    return kept[key]
+    model = kept.get(key)
+    if model is None:
+        model = kept[key] = _rigid_model(system, contact_index, q)
+        while len(kept) > RIGID_MODELS_KEPT:
+            kept.popitem(last=False)           # the oldest (atomic: safe beside other threads)
+    return model
 
 
 def _rigid_model(system, contact_index: int, q) -> RigidModel:

@@ -102,7 +102,7 @@ def test_rigid_models_are_kept_per_configuration_and_bounded():
         q = system.q_base.copy()
         q[0] = -1e-3 * (j + 1)
         rigid_model(system, 0, q)
-    assert len(system.structural("rigid_models", dict)) <= RIGID_MODELS_KEPT
+    assert len(system.structural("rigid_models", dict)) == RIGID_MODELS_KEPT
     np.testing.assert_array_equal(rigid_model(system, 0, system.q_base).incidence, at_rest.incidence)
 
 

@@ -6,9 +6,13 @@ Per built-in scene at its defaults, the CPU time (ms, `time.process_time`) of ea
 `fem_impact.simulation.simulate_system` run alone on the same inputs: build_system,
 time_scales, the cost checks (cost_floor, check_cost, initial_contacts), build_form, the
 kernel (`_integrate`), summarise (e, velocities, contact figures, energy balance,
-diagnostics, ledger, warnings), and the whole `simulate(scene)`. Best of alternating rounds
-(compare.convergence.cost.alternating), BLAS pinned to one thread. The first call compiles
-or loads the kernel; it is not timed.
+diagnostics, ledger, warnings), and the whole `simulate(scene)`; then the whole call of a
+scene whose structure is new (`build_system` keeps the structures of recent scenes, keyed
+on all but their velocities, and what depends on a structure only is built once for it:
+in the stages above it is found built, as in a loop over `simulate` or a sweep over
+velocities; "simulate, new structure" forgets them first, as a study over mode counts
+meets them). Best of alternating rounds (compare.convergence.cost.alternating), BLAS
+pinned to one thread. The first call compiles or loads the kernel; it is not timed.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from compare.convergence.cost import alternating, pinned_blas
 import fem_impact
 from fem_impact import simulation as sim
 from fem_impact.results.result import summarise
+from fem_impact.model import system as system_module
 from fem_impact.model.system import build_system
 
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "free-beam")
@@ -56,6 +61,7 @@ def stages(scene):
         "kernel": lambda: sim._integrate(system, form, solver, initially, t_end, speed, duration),
         "summarise": summary,
         "simulate": lambda: fem_impact.simulate(scene),
+        "simulate, new structure": lambda: (system_module._STRUCTURES.clear(), fem_impact.simulate(scene)),
     }, traj.steps
 
 
@@ -72,7 +78,7 @@ def main(argv=None):
             best = {k: t.cpu * 1e3 for k, t in alternating(calls, args.repeats, 0.05).items()}
             print(f"{name} ({steps} steps): CPU ms per call, best of {args.repeats} alternating rounds")
             for stage in ("build_system", "time_scales", "checks", "build_form", "kernel",
-                          "summarise", "simulate"):
+                          "summarise", "simulate", "simulate, new structure"):
                 print(f"  {stage:<14} {best[stage]:9.3f}")
             rest = best["simulate"] - best["kernel"]
             print(f"  {'not kernel':<14} {rest:9.3f}  ({rest / best['simulate']:.0%} of simulate)")

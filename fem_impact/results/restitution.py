@@ -6,6 +6,7 @@ reference point: the centre of mass of a free body, the pin of a pinned one.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +44,23 @@ def _components(system, i):
     return tuple(k for k, c in enumerate(("x", "y", "theta")) if c not in held)
 
 
+RIGID_MODELS_KEPT = 8           # per structure: q_base and the first touches of recent runs
+
+
 def rigid_model(system, contact_index: int, q) -> RigidModel:
+    """The rigid model of contact `contact_index` at configuration q; a function of the
+    structure and q alone, kept per structure for the last few q (`System.structural`)."""
+    kept = system.structural("rigid_models", OrderedDict)
+    key = (contact_index, q.tobytes())
+    model = kept.get(key)
+    if model is None:
+        model = kept[key] = _rigid_model(system, contact_index, q)
+        while len(kept) > RIGID_MODELS_KEPT:
+            kept.popitem(last=False)           # the oldest (atomic: safe beside other threads)
+    return model
+
+
+def _rigid_model(system, contact_index: int, q) -> RigidModel:
     contact = system.contacts[contact_index]
     point_a, point_b = contact.points(system.models, q)
     masses, labels, columns, blocks = [], [], {}, []

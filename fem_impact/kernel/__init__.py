@@ -23,7 +23,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     from fem_impact.kernel import jit as jitting
     from fem_impact.kernel.form import to_modal
     from fem_impact.kernel.trajectory import KernelTrajectory
-    compiled = jitting.use_compiled(jit, form.linear, form.n)
+    compiled = jitting.use_compiled(jit)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])
@@ -31,10 +31,8 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     if form.linear:
         output = _run_linear(form, eta, vel, active, float(t_end), float(rtol), int(max_steps), compiled)
     else:
-        from fem_impact.kernel.driver import run_kernel
-        entry = (lambda *args: jitting.call(jitting.compiled_entry("nonlinear"), *args)) if compiled \
-            else run_kernel
-        output = entry(form, system.layout, eta, vel, active, float(t_end), float(rtol), int(max_steps))
+        output = _run_nonlinear(form, system.layout, eta, vel, active, float(t_end), float(rtol),
+                                int(max_steps), compiled)
     return KernelTrajectory(form, output, rtol, compiled)
 
 
@@ -42,16 +40,31 @@ def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):
     """`linear.run_linear` on the form's arrays; its record as the trajectory reads it."""
     from fem_impact.kernel import jit as jitting
     from fem_impact.kernel.linear import run_linear
-    from fem_impact.kernel.record import Record, unpacked
     entry = jitting.compiled_entry("linear") if compiled else run_linear
     out = jitting.call(entry, *linear_arguments(F), eta, vel, active, t_end, rtol, max_steps) \
         if compiled else entry(*linear_arguments(F), eta, vel, active, t_end, rtol, max_steps)
-    S, rows, events, ne = out[:4]
+    rest = np.broadcast_to(F.g_modal, (out[0], 4, F.n))     # a linear scene's rest forcing is gravity
+    return _record(F, out[0], out[1], rest, out[2], out[3]) + tuple(out[4:])
+
+
+def _run_nonlinear(F, L, eta, vel, active, t_end, rtol, max_steps, compiled):
+    """`driver.run_kernel` on the form's arrays and the layout; its record as the
+    trajectory reads it."""
+    from fem_impact.kernel import jit as jitting
+    from fem_impact.kernel.driver import nonlinear_arguments, run_kernel
+    args = nonlinear_arguments(F, L) + (eta, vel, active, t_end, rtol, max_steps)
+    out = jitting.call(jitting.compiled_entry("nonlinear"), *args) if compiled else run_kernel(*args)
+    S, rows, rest_rows = out[:3]
+    return _record(F, S, rows, rest_rows[:S].reshape(S, 4, F.n), out[3], out[4]) + tuple(out[5:])
+
+
+def _record(F, S, rows, rest, events, ne):
+    """(steps, Record, events) from a run's packed rows and its rest forcing (S, 4, modes)."""
+    from fem_impact.kernel.record import Record, unpacked
     t0, h, R_eta, R_vel, R_u, R_active, R_damping, R_viscous, R_memory, R_gamma = \
         unpacked(rows, S, F.n, F.beta.shape[0], F.memory0.shape[1])
-    rest = np.broadcast_to(F.g_modal, (S, 4, F.n))           # a linear scene's rest forcing is gravity
     record = Record(t0, h, R_eta, R_vel, R_u, rest, R_active, R_damping, R_viscous, R_memory, R_gamma)
-    return (S, record, events[:ne]) + tuple(out[4:])
+    return S, record, events[:ne]
 
 
 def linear_arguments(F):

@@ -5,18 +5,17 @@ to each node's Lagrange basis and to the error shape (`oscillators.monomial_resp
 and, projected on the contacts, the linear response of every indentation to every node
 force (H), to the known force at the step start (H0) and to the constant forcing (gravity).
 Step lengths are taken from a geometric ladder h_j = h_ref·2^(j/4), so the controller
-revisits lengths and these arrays come from a small cache (`Cache`, slot j mod SLOTS)
-instead of being recomputed; a step shortened to an event uses its exact length uncached.
+revisits lengths and these arrays come from a small cache (SLOTS slots per array, slot
+j mod (SLOTS − 1), allocated by each time loop) instead of being recomputed; a step
+shortened to an event uses its exact length in the last, uncached slot.
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
-
 import numpy as np
 
-from fem_impact.kernel.oscillators import monomial_responses_into, new_work
+from fem_impact.kernel.oscillators import monomial_responses_into
 
 _ROOT5 = 1.0 / math.sqrt(5.0)
 NODES = np.array([0.0, 0.5 * (1.0 - _ROOT5), 0.5 * (1.0 + _ROOT5), 1.0])
@@ -43,68 +42,10 @@ DERIV = np.array([[sum(LAG[j, p] * p * NODES[i] ** (p - 1) for p in range(1, 4))
 LEVELS_PER_OCTAVE = 2
 SLOTS = 24
 
-Cache = namedtuple("Cache", ["level", "h", "RL", "RLV", "RE", "REV", "RQ", "RQV", "A", "B",
-                             "H", "H0", "HV", "HV0", "G", "GV", "HE", "HEV", "HER", "g_end", "gv_end"])
-
-
-def new_cache(n, nc):
-    """An empty cache for n modes and nc contacts."""
-    s = SLOTS
-    return Cache(np.full(s, -(10 ** 9), dtype=np.int64), np.zeros(s),
-                 np.zeros((s, 4, 5, n)), np.zeros((s, 4, 5, n)), np.zeros((s, n)), np.zeros((s, n)),
-                 np.zeros((s, n)), np.zeros((s, n)), np.zeros((s, 4, n)), np.zeros((s, 4, n)),
-                 np.zeros((s, 3 * nc, 3 * nc)), np.zeros((s, 3 * nc, nc)),
-                 np.zeros((s, 3 * nc, 3 * nc)), np.zeros((s, 3 * nc, nc)),
-                 np.zeros((s, nc, 3)), np.zeros((s, nc, 3)),
-                 np.zeros((s, nc, nc)), np.zeros((s, nc, nc)), np.zeros((s, nc, nc)),
-                 np.zeros((s, n)), np.zeros((s, n)))
-
-
 def ladder(h_ref, h):
     """(level j, h_j): the largest rung h_j = h_ref·2^(j/4) not above h."""
     j = int(math.floor(LEVELS_PER_OCTAVE * math.log2(h / h_ref) + 1e-9))
     return j, h_ref * 2.0 ** (j / LEVELS_PER_OCTAVE)
-
-
-def slot_for(C, F, h, level, cached):
-    """The cache slot holding the basis of step length h (filled now if needed). An
-    uncached request (an event-shortened step) always uses slot 0's neighbour SLOTS-1."""
-    s = level % (SLOTS - 1) if cached else SLOTS - 1
-    if cached and C.level[s] == level:
-        return s
-    fill(C, F, s, h)
-    C.level[s] = level if cached else -(10 ** 9)
-    return s
-
-
-def fill(C, F, s, h):
-    """Compute the basis of step length h into slot s of the cache C. From Python (the
-    nonlinear loop run interpreted) `fill_slot` runs compiled where numba is installed
-    (`fem_impact.kernel.jit.compiled_function`); compiled code runs `fill_in_slot` for this
-    function (jit registers it so)."""
-    global _FILL_SLOT
-    if _FILL_SLOT is None:
-        from fem_impact.kernel import jit
-        _FILL_SLOT = jit.compiled_function(fill_slot)
-    _FILL_SLOT(*slot_arguments(C, F, s, h))
-    C.h[s] = h
-
-
-_FILL_SLOT = None
-
-
-def fill_in_slot(C, F, s, h):
-    """`fill` as compiled code runs it: `fill_slot` inlined."""
-    fill_slot(*slot_arguments(C, F, s, h))
-    C.h[s] = h
-
-
-def slot_arguments(C, F, s, h):
-    """The arguments of `fill_slot` for slot s of the cache C and the form F."""
-    return (F.w, F.z, F.rigid, F.beta, F.g_modal, h, C.RL[s], C.RLV[s], C.A[s], C.B[s], C.RE[s],
-            C.REV[s], C.RQ[s], C.RQV[s], C.H[s], C.HV[s], C.H0[s], C.HV0[s], C.G[s], C.GV[s],
-            C.HE[s], C.HEV[s], C.HER[s], C.g_end[s], C.gv_end[s],
-            np.empty((5, POINTS.shape[0], F.n)), np.empty((5, POINTS.shape[0], F.n)), new_work())
 
 
 def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,

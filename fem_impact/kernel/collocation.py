@@ -23,49 +23,11 @@ import numpy as np
 from fem_impact import motion
 from fem_impact.laws import dispatch as laws
 from fem_impact.kernel.basis import AT_MID, LAG, QUAD_AT_C2, WEIGHTS
-from fem_impact.kernel.form import to_modal, to_physical
-from fem_impact.kernel.oscillators import free_motion, monomial_responses, velocity_squares
+from fem_impact.kernel.form import to_modal_into, to_physical_into
+from fem_impact.kernel.oscillators import damping_work, free_mode, free_motion, monomial_responses
 
 MAX_ITERATIONS = 40
 ANDERSON_DEPTH = 5
-
-
-def contact_law(F, k, gamma, rate, memory):
-    """(F, ∂F/∂γ, ∂F/∂γ̇) of contact k's law (fem_impact.laws) at one node (N, N/m, N·s/m)."""
-    return laws.contact_force(F.law[k], F.law_params[k], gamma, rate, memory[k])
-
-
-def free_nodes(F, C, s, eta0, vel0):
-    """Free motion (η, η̇) at nodes 1..3 and the midpoint (4, modes), from slot s."""
-    zw = F.z * F.w
-    eta = C.A[s] * eta0 + C.B[s] * (vel0 + zw * eta0)
-    vel = C.A[s] * vel0 - C.B[s] * (F.w * F.w * eta0 + zw * vel0)
-    return eta, vel
-
-
-def forcing(F, rest, u):
-    """Modal forcing node values (4, modes): the rest minus the contact forces along β."""
-    return rest - u.T @ F.beta
-
-
-def node_states(F, C, s, eta0, vel0, f):
-    """(η, η̇) at the four nodes (4, modes) for node forcing values f (4, modes)."""
-    fe, fv = free_nodes(F, C, s, eta0, vel0)
-    eta = np.empty((4, F.n))
-    vel = np.empty((4, F.n))
-    eta[0], vel[0] = eta0, vel0
-    for i in range(1, 4):
-        eta[i] = fe[i - 1] + C.RL[s, 0, i] * f[0] + C.RL[s, 1, i] * f[1] + C.RL[s, 2, i] * f[2] + C.RL[s, 3, i] * f[3]
-        vel[i] = fv[i - 1] + C.RLV[s, 0, i] * f[0] + C.RLV[s, 1, i] * f[1] + C.RLV[s, 2, i] * f[2] + C.RLV[s, 3, i] * f[3]
-    return eta, vel
-
-
-def newton_update(F, C, s, u, gamma, rate, active, memory):
-    """`contact_newton` with the laws of F, the responses of slot s and fresh scratch."""
-    n3 = 3 * u.shape[0]
-    return contact_newton(F.law, F.law_params, C.H[s], C.HV[s], u, gamma, rate, active, memory,
-                          np.empty((n3, n3)), np.empty(n3), np.empty(n3), np.empty(n3),
-                          np.empty(n3, dtype=np.int64), np.empty(n3))
 
 
 def contact_newton(law, law_params, H, HV, u, gamma, rate, active, memory, J, r, slope,
@@ -135,66 +97,118 @@ def embedded_defect(u, k):
     return u[k, 2] - (QUAD_AT_C2[0] * u[k, 0] + QUAD_AT_C2[1] * u[k, 1] + QUAD_AT_C2[2] * u[k, 3])
 
 
-def collocate(F, L, C, s, eta, vel, u0, rest0, u_guess, rest_guess, active, tol_force, tol_rest,
-              memory):
-    """Collocation of one step from (η, η̇) with the basis in slot s, from guesses of the
-    node forces and rest: (converged, u, rest, γ and γ̇ at the nodes)."""
-    u = u_guess.copy()
-    u[:, 0] = u0
-    for k in range(u.shape[0]):
-        if not active[k]:
-            u[k, 1:] = 0.0
-    rest = rest_guess.copy()
-    rest[0] = rest0
-    ok, gamma, rate = solve_nonlinear(F, L, C, s, eta, vel, u, rest, active, tol_force, tol_rest,
-                                      memory)
-    return ok, u, rest, gamma, rate
+# ---- the nonlinear step (docs/kernel.md §3, §5), numba-shaped: plain arrays in, results
+# and scratch in arrays the caller allocated once per run. The modal transform T enters as
+# (nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale) of the Form; L is the scene's Layout
+# (fem_impact.motion's equations).
+
+def forcing_into(beta, rest, u, f):
+    """Modal forcing node values f (4, modes): the rest minus the contact forces along β."""
+    for m in range(4):
+        for j in range(beta.shape[1]):
+            acc = 0.0
+            for k in range(beta.shape[0]):
+                acc += u[k, m] * beta[k, j]
+            f[m, j] = rest[m, j] - acc
 
 
-def nonlinear_forcing(F, L, eta, vel, u):
-    """Total modal forcing f = η̈ + 2ζω η̇ + ω² η of the full equations at a modal state
-    with contact forces u (N), and the indentations and their rates there."""
-    x, xd = to_physical(F, eta), to_physical(F, vel)
+def forcing(F, rest, u):
+    """`forcing_into` as a new array (Python callers: the trajectory's dense output)."""
+    f = np.empty(rest.shape)
+    forcing_into(F.beta, rest, u, f)
+    return f
+
+
+def node_states_into(w, z, A, B, RL, RLV, eta0, vel0, f, eta, vel, points):
+    """(η, η̇) at the points 0..points−1 of a step (0: the start; then nodes 1..3 and the
+    midpoint 4) for node forcing values f (4, modes), into eta, vel (points, modes), from
+    the slot's free-motion coefficients A, B and responses RL, RLV."""
+    for j in range(w.shape[0]):
+        zw = z[j] * w[j]
+        e0, v0 = eta0[j], vel0[j]
+        eta[0, j], vel[0, j] = e0, v0
+        for i in range(1, points):
+            fe = A[i - 1, j] * e0 + B[i - 1, j] * (v0 + zw * e0)
+            fv = A[i - 1, j] * v0 - B[i - 1, j] * (w[j] * w[j] * e0 + zw * v0)
+            eta[i, j] = fe + RL[0, i, j] * f[0, j] + RL[1, i, j] * f[1, j] + RL[2, i, j] * f[2, j] + RL[3, i, j] * f[3, j]
+            vel[i, j] = fv + RLV[0, i, j] * f[0, j] + RLV[1, i, j] * f[1, j] + RLV[2, i, j] * f[2, j] + RLV[3, i, j] * f[3, j]
+
+
+def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u, f,
+                      gamma, rate, phys, no_contact):
+    """Total modal forcing f = η̈ + 2ζω η̇ + ω² η of the full equations (`fem_impact.motion`)
+    at a modal state (η, η̇) with contact forces u (K,) (N), into f, and the indentations
+    and their rates there into gamma, rate (K,). phys (2, reduced coordinates) is scratch,
+    no_contact an all-False (K,) mask; u is not modified."""
+    x, xd = phys[0], phys[1]
+    to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, eta, x)
+    to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, vel, xd)
     q, qd = motion.full_state(L, x, xd)
-    gamma = np.zeros(L.nc)
-    rate = np.zeros(L.nc)
-    acc = motion.accelerations(L, q, qd, u.copy(), False, np.zeros(L.nc, dtype=np.bool_), gamma, rate)
-    return to_modal(F, acc) + 2.0 * F.z * F.w * vel + F.w * F.w * eta, gamma, rate
+    acc = motion.accelerations(L, q, qd, u.copy(), False, no_contact, gamma, rate)
+    to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, acc, f)
+    for j in range(w.shape[0]):
+        f[j] = f[j] + 2.0 * z[j] * w[j] * vel[j] + w[j] * w[j] * eta[j]
 
 
-def solve_nonlinear(F, L, C, s, eta0, vel0, u, rest, active, tol, rest_scale, memory):
-    """Newton on the contact forces, fixed point on the rest (4, modes; row 0 known), both
-    overwritten. The fixed point is Anderson-accelerated (depth ANDERSON_DEPTH): a clamped
-    frame couples the rest strongly to the state, and plain iteration then needs dozens of
-    passes. Returns (converged, γ and γ̇ at the nodes (contacts, 4))."""
-    nc = F.beta.shape[0]
-    gamma = np.zeros((nc, 4))
-    rate = np.zeros((nc, 4))
-    _, gamma[:, 0], rate[:, 0] = nonlinear_forcing(F, L, eta0, vel0, u[:, 0])
-    d = 3 * F.n
-    m = ANDERSON_DEPTH
-    past_g = np.zeros((m, d))
-    past_r = np.zeros((m, d))
+def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
+                    A, B, RL, RLV, H, HV, eta0, vel0, u, rest, active, tol, rest_scale, memory,
+                    gamma, rate, nodes, past, kvec, phys, no_contact, J, scratch, sel):
+    """Newton on the contact forces u (K, 4), fixed point on the rest (4, modes; row 0
+    known), both overwritten; γ, γ̇ at the nodes into gamma, rate (K, 4). The fixed point is
+    Anderson-accelerated (depth ANDERSON_DEPTH): a clamped frame couples the rest strongly
+    to the state, and plain iteration then needs dozens of passes. True when converged.
+    Scratch: nodes (3, 5, modes), past (2, depth + 1, 3·modes: the last evaluations and
+    their residuals, then the newest), kvec (3, K), phys (2, reduced coordinates), J,
+    scratch (4, 3K), sel (3K). Start (`start_guess`) with the guesses in u and rest."""
+    N, K = w.shape[0], beta.shape[0]
+    f, eta, vel, fx = nodes[0], nodes[1], nodes[2], nodes[0, 4]
+    depth = past.shape[1] - 1
+    g_new, res = past[0, depth], past[1, depth]
+    uk, gk, rk = kvec[0], kvec[1], kvec[2]
+    for k in range(K):
+        uk[k] = u[k, 0]
+    nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta0, vel0, uk, fx, gk,
+                      rk, phys, no_contact)
+    for k in range(K):
+        gamma[k, 0], rate[k, 0] = gk[k], rk[k]
     stored = 0
     for it in range(MAX_ITERATIONS):
-        eta, vel = node_states(F, C, s, eta0, vel0, forcing(F, rest, u))
-        x = rest[1:].ravel().copy()
-        g_new = np.empty(d)
+        forcing_into(beta, rest, u, f)
+        node_states_into(w, z, A, B, RL, RLV, eta0, vel0, f, eta, vel, 4)
         for i in range(1, 4):
-            f, g, gd = nonlinear_forcing(F, L, eta[i], vel[i], u[:, i])
-            gamma[:, i], rate[:, i] = g, gd
-            g_new[(i - 1) * F.n:i * F.n] = f + u[:, i] @ F.beta
-        r = g_new - x
-        change = max(np.abs(r).max() / rest_scale,
-                     newton_update(F, C, s, u, gamma, rate, active, memory) / tol)
+            for k in range(K):
+                uk[k] = u[k, i]
+            nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta[i], vel[i],
+                              uk, fx, gk, rk, phys, no_contact)
+            for k in range(K):
+                gamma[k, i], rate[k, i] = gk[k], rk[k]
+            for j in range(N):
+                acc = 0.0
+                for k in range(K):
+                    acc += u[k, i] * beta[k, j]
+                g_new[(i - 1) * N + j] = fx[j] + acc
+        worst = 0.0
+        for i in range(1, 4):
+            for j in range(N):
+                res[(i - 1) * N + j] = g_new[(i - 1) * N + j] - rest[i, j]
+                worst = max(worst, abs(res[(i - 1) * N + j]))
+        change = max(worst / rest_scale,
+                     contact_newton(law, law_params, H, HV, u, gamma, rate, active, memory, J,
+                                    scratch[0], scratch[1], scratch[2], sel, scratch[3]) / tol)
         if change <= 1.0:
-            rest[1:] = g_new.reshape(3, F.n)
-            return True, gamma, rate
-        slot = it % m
-        past_g[slot], past_r[slot] = g_new, r
-        stored = min(stored + 1, m)
-        rest[1:] = anderson(past_g, past_r, stored, slot, g_new, r).reshape(3, F.n)
-    return False, gamma, rate
+            for i in range(1, 4):
+                for j in range(N):
+                    rest[i, j] = g_new[(i - 1) * N + j]
+            return True
+        slot = it % depth
+        for a in range(3 * N):
+            past[0, slot, a], past[1, slot, a] = g_new[a], res[a]
+        stored = min(stored + 1, depth)
+        mixed = anderson(past[0], past[1], stored, slot, g_new, res)
+        for i in range(1, 4):
+            for j in range(N):
+                rest[i, j] = mixed[(i - 1) * N + j]
+    return False
 
 
 def anderson(past_g, past_r, stored, last, g, r):
@@ -218,72 +232,119 @@ def anderson(past_g, past_r, stored, last, g, r):
     return g - coef @ dg
 
 
-def end_state(F, C, s, eta0, vel0, u, rest):
-    """(η, η̇) at the step end of a nonlinear scene."""
-    h = C.h[s]
-    eta, vel = free_motion(F.w, F.z, eta0, vel0, h)
-    f = forcing(F, rest, u)
-    for m in range(4):
-        eta = eta + C.RL[s, m, 3] * f[m]
-        vel = vel + C.RLV[s, m, 3] * f[m]
-    return eta, vel
+def start_guess(u0, rest0, u_guess, rest_guess, active, u, rest):
+    """The unknowns of a nonlinear step before `solve_nonlinear`: node forces u (K, 4) and
+    rest (4, modes) from their guesses, with the known start values u0, rest0 in column /
+    row 0 and no force at the nodes of an inactive contact."""
+    for k in range(u.shape[0]):
+        u[k, 0] = u0[k]
+        for i in range(1, 4):
+            u[k, i] = u_guess[k, i] if active[k] else 0.0
+    for j in range(rest.shape[1]):
+        rest[0, j] = rest0[j]
+        for i in range(1, 4):
+            rest[i, j] = rest_guess[i, j]
 
 
-def error_norm(F, C, s, u, rest, tol_gamma, tol_rate):
+def end_state_into(w, z, RL, RLV, h, eta0, vel0, f, eta, vel):
+    """(η, η̇) at the end of a nonlinear step of length h (s) with node forcing f (4, modes),
+    into eta, vel."""
+    for j in range(w.shape[0]):
+        e, v = free_mode(w[j], z[j], eta0[j], vel0[j], h)
+        for m in range(4):
+            e = e + RL[m, 3, j] * f[m, j]
+            v = v + RLV[m, 3, j] * f[m, j]
+        eta[j], vel[j] = e, v
+
+
+def error_norm(beta, rigid, HE, HEV, HER, RE, REV, u, rest, tol_gamma, tol_rate):
     """Scaled local error (≤ 1 accepts the step) of a nonlinear scene: response at the step
     end to the cubic minus the embedded quadratic (contact forces and the rest forcing), on
     γ, γ̇ and the rigid part of γ̇ of every contact."""
-    d = np.empty(u.shape[0])
+    K, N = beta.shape[0], beta.shape[1]
+    worst = 0.0
+    for k in range(K):
+        d_gamma, d_rate, d_rigid = 0.0, 0.0, 0.0
+        for l in range(K):
+            d = embedded_defect(u, l)
+            d_gamma += HE[k, l] * d
+            d_rate += HEV[k, l] * d
+            d_rigid += HER[k, l] * d
+        d_gamma, d_rate, d_rigid = -d_gamma, -d_rate, -d_rigid
+        a_gamma, a_rate, a_rigid = 0.0, 0.0, 0.0
+        for j in range(N):
+            defect = rest[2, j] - (QUAD_AT_C2[0] * rest[0, j] + QUAD_AT_C2[1] * rest[1, j]
+                                   + QUAD_AT_C2[2] * rest[3, j])
+            a_gamma += beta[k, j] * (RE[j] * defect)
+            a_rate += beta[k, j] * (REV[j] * defect)
+            if rigid[j]:
+                a_rigid += beta[k, j] * (REV[j] * defect)
+        worst = max(worst, abs(d_gamma + a_gamma) / tol_gamma, abs(d_rate + a_rate) / tol_rate,
+                    abs(d_rigid + a_rigid) / tol_rate)
+    return worst
+
+
+def midpoint_state(w, z, A, B, RL, RLV, eta0, vel0, u, f, nodes, u_mid):
+    """The state at the midpoint s = ½ of a nonlinear step with node forcing f (4, modes)
+    into nodes[1, 4], nodes[2, 4] (η, η̇; rows 1..3 are overwritten with the nodes'), and
+    the contact forces' cubic there into u_mid (K,)."""
+    node_states_into(w, z, A, B, RL, RLV, eta0, vel0, f, nodes[1], nodes[2], 5)
     for k in range(u.shape[0]):
-        d[k] = embedded_defect(u, k)
-    d_gamma = -(C.HE[s] @ d)
-    d_rate = -(C.HEV[s] @ d)
-    d_rigid = -(C.HER[s] @ d)
-    defect = rest[2] - (QUAD_AT_C2[0] * rest[0] + QUAD_AT_C2[1] * rest[1] + QUAD_AT_C2[2] * rest[3])
-    d_gamma = d_gamma + F.beta @ (C.RE[s] * defect)
-    d_rate = d_rate + F.beta @ (C.REV[s] * defect)
-    d_rigid = d_rigid + (F.beta * F.rigid) @ (C.REV[s] * defect)
-    return max(np.abs(d_gamma).max() / tol_gamma, np.abs(d_rate).max() / tol_rate,
-               np.abs(d_rigid).max() / tol_rate)
+        u_mid[k] = u[k, 0] * AT_MID[0] + u[k, 1] * AT_MID[1] + u[k, 2] * AT_MID[2] + u[k, 3] * AT_MID[3]
 
 
-def midpoint_error(F, L, C, s, eta0, vel0, eta1, vel1, u, rest, tol_gamma, tol_rate, tol_energy,
-                   memory):
+def midpoint_error(law, law_params, w, rigid, beta, RQ, RQV, eta1, vel1, u_mid, f, true, gamma,
+                   rate, tol_gamma, tol_rate, tol_energy, memory):
     """Scaled error from the defect between the nodes of a nonlinear scene: the forcing of
-    the full equations at s = ½ against the cubic's value there. It catches a forcing that
-    oscillates faster than the step resolves (the strongly coupled mode of a clamped frame),
-    which the node values alone cannot show. Measured on γ, γ̇, the rigid part of γ̇ and the
-    energy the defect would put into the modes."""
-    f = forcing(F, rest, u)
-    fe, fv = free_nodes(F, C, s, eta0, vel0)
-    eta = fe[3] + C.RL[s, 0, 4] * f[0] + C.RL[s, 1, 4] * f[1] + C.RL[s, 2, 4] * f[2] + C.RL[s, 3, 4] * f[3]
-    vel = fv[3] + C.RLV[s, 0, 4] * f[0] + C.RLV[s, 1, 4] * f[1] + C.RLV[s, 2, 4] * f[2] + C.RLV[s, 3, 4] * f[3]
-    u_mid = u @ AT_MID
-    true, gamma, rate = nonlinear_forcing(F, L, eta, vel, u_mid)
-    defect = true - (AT_MID[0] * f[0] + AT_MID[1] * f[1] + AT_MID[2] * f[2] + AT_MID[3] * f[3])
-    for k in range(u.shape[0]):
-        law, _, _ = contact_law(F, k, gamma[k], rate[k], memory)
-        if u_mid[k] != 0.0 or law != 0.0:
-            defect = defect - (law - u_mid[k]) * F.beta[k]
-    d_eta, d_vel = C.RQ[s] * defect, C.RQV[s] * defect
-    energy = np.abs(vel1 * d_vel + F.w * F.w * eta1 * d_eta).sum()
-    return max(np.abs(F.beta @ d_eta).max() / tol_gamma, np.abs(F.beta @ d_vel).max() / tol_rate,
-               np.abs((F.beta * F.rigid) @ d_vel).max() / tol_rate, energy / tol_energy)
+    the full equations at s = ½ (`true`, with the indentations and rates there: `midpoint_state`
+    and `nonlinear_forcing`) against the cubic's value there (node forcing f). It catches
+    a forcing that oscillates faster than the step resolves (the strongly coupled mode of a
+    clamped frame), which the node values alone cannot show. Measured on γ, γ̇, the rigid
+    part of γ̇ and the energy the defect would put into the modes. `true` is overwritten
+    with the defect."""
+    N, K = w.shape[0], beta.shape[0]
+    defect = true
+    for j in range(N):
+        defect[j] = true[j] - (AT_MID[0] * f[0, j] + AT_MID[1] * f[1, j] + AT_MID[2] * f[2, j] + AT_MID[3] * f[3, j])
+    for k in range(K):
+        law_force = laws.contact_force(law[k], law_params[k], gamma[k], rate[k], memory[k])[0]
+        if u_mid[k] != 0.0 or law_force != 0.0:
+            for j in range(N):
+                defect[j] = defect[j] - (law_force - u_mid[k]) * beta[k, j]
+    energy = 0.0
+    for j in range(N):
+        energy += abs(vel1[j] * (RQV[j] * defect[j]) + w[j] * w[j] * eta1[j] * (RQ[j] * defect[j]))
+    worst = energy / tol_energy
+    for k in range(K):
+        d_gamma, d_rate, d_rigid = 0.0, 0.0, 0.0
+        for j in range(N):
+            d_gamma += beta[k, j] * (RQ[j] * defect[j])
+            d_rate += beta[k, j] * (RQV[j] * defect[j])
+            if rigid[j]:
+                d_rigid += beta[k, j] * (RQV[j] * defect[j])
+        worst = max(worst, abs(d_gamma) / tol_gamma, abs(d_rate) / tol_rate, abs(d_rigid) / tol_rate)
+    return worst
 
 
-def dissipated(F, h, eta0, vel0, f, node_vel):
-    """Energy the modal damping took over a step of length h with node forcing f (J):
-    Σ 2ζⱼωⱼ ∫η̇ⱼ² dτ on the exact motion (`oscillators.velocity_squares`), plus, where the
+def dissipated(w, z, damping_off, h, eta0, vel0, f, node_vel, coef, D8, V8, work):
+    """Energy the modal damping took over a step of length h with node forcing f (4, modes)
+    (J): Σ 2ζⱼωⱼ ∫η̇ⱼ² dτ on the exact motion (`oscillators.damping_work`), plus, where the
     damping is not proportional in the scene's modes, the off-diagonal part η̇ᵀD_off η̇ by
-    Lobatto quadrature on the node velocities `node_vel` (4, modes)."""
-    if not F.damping_on:
-        return 0.0
-    coef = LAG.T @ f
-    total = (2.0 * F.z * F.w) @ velocity_squares(F.w, F.z, h, eta0, vel0, coef)
-    if F.damping_off.shape[0] > 0:
-        for i in range(4):
-            v = node_vel[i, :F.nr]
-            total += h * WEIGHTS[i] * (v @ (F.damping_off @ v))
+    Lobatto quadrature on the node velocities `node_vel` (4, modes). coef (4, modes), D8,
+    V8 and work are scratch."""
+    for j in range(w.shape[0]):
+        for p in range(4):
+            coef[p, j] = LAG[0, p] * f[0, j] + LAG[1, p] * f[1, j] + LAG[2, p] * f[2, j] + LAG[3, p] * f[3, j]
+    total = damping_work(w, z, h, eta0, vel0, coef, D8, V8, work)
+    nr = damping_off.shape[0]
+    for i in range(4 if nr > 0 else 0):
+        quad = 0.0
+        for a in range(nr):
+            acc = 0.0
+            for b in range(nr):
+                acc += damping_off[a, b] * node_vel[i, b]
+            quad += node_vel[i, a] * acc
+        total += h * WEIGHTS[i] * quad
     return total
 
 

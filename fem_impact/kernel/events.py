@@ -3,15 +3,13 @@
 A contact switches where γ − γ₀ changes sign (γ₀ = `laws.contact_zero`: 0, or the
 permanent indentation after a Thornton yield); a law with branches (Thornton's yield,
 maximum and reloading, a viscous law's clip) where `laws.branch_switch` turns negative.
-`shorten` re-solves the step so that the first switch lies at its end, to round-off.
+The time loops' `shorten` (`linear.shorten`, `driver.shorten`) re-solves the step so that the
+first switch lies at its end, to round-off, with `cubic_root` and `bracket`.
 """
 
 from __future__ import annotations
 
-import numpy as np
-
-from fem_impact.kernel import collocation as col
-from fem_impact.kernel.basis import LAG, NODES, slot_for
+from fem_impact.kernel.basis import LAG, NODES
 from fem_impact.laws import dispatch as laws
 
 CONTACT, BRANCH = 0, 1
@@ -64,47 +62,6 @@ def bracket(lo, hi, trial, g, prev_h, prev_g, direction):
         hi = trial
     nxt = trial - g * (trial - prev_h) / (g - prev_g) if g != prev_g else 0.5 * (lo + hi)
     return lo, hi, not beyond, nxt
-
-
-def shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols, memory, values, k,
-            direction, kind):
-    """Re-solve the step with the length at which the switch (k, kind) lies at its end;
-    `values` are the switching function's node values on the full step. The first trial
-    is the root of their cubic, then secant steps kept inside the bracket (bisection if
-    they leave it), each a full collocation in the uncached slot. Returns (slot, u, rest,
-    γ, γ̇) of the step that ends at the switch."""
-    lo, hi = 0.0, h
-    found = False
-    best_h, best_u, best_r = h, u, rest
-    best_g = np.zeros((u.shape[0], 4))
-    best_d = np.zeros((u.shape[0], 4))
-    trial = h * cubic_root(values, direction)
-    prev_h, prev_g = hi, values[3]
-    # a contact: |γ − γ₀| at round-off; a branch (mixed units): only the bracket ends it
-    scale = CONTACT_ROUND_OFF * F.speed * F.duration if kind == CONTACT else 0.0
-    for _ in range(MAX_EVENT_ITERATIONS):
-        if not lo < trial < hi:
-            trial = 0.5 * (lo + hi)
-        s = slot_for(C, F, trial, 0, False)
-        ok, u1, r1, gam, rat = col.collocate(F, L, C, s, eta, vel, u0, rest0, u, rest, active,
-                                             tols[0], tols[1], memory)
-        g = switch_value(F.law, F.law_params, kind, k, gam[k, 3], rat[k, 3], memory)
-        if abs(g) <= scale or g == 0.0:                      # at the switch, to round-off
-            found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
-            break
-        lo, hi, accepted, nxt = bracket(lo, hi, trial, g, prev_h, prev_g, direction)
-        if accepted:
-            found, best_h, best_u, best_r, best_g, best_d = True, trial, u1, r1, gam, rat
-        if hi - lo <= ROUND_OFF_BRACKET * hi:
-            break
-        prev_h, prev_g = trial, g
-        trial = nxt
-    if not found:                                             # no trial beyond: the full step
-        s = slot_for(C, F, h, 0, False)
-        ok, best_u, best_r, best_g, best_d = col.collocate(F, L, C, s, eta, vel, u0, rest0, u, rest,
-                                                           active, tols[0], tols[1], memory)
-    s = slot_for(C, F, best_h, 0, False)
-    return s, best_u, best_r, best_g, best_d
 
 
 def cubic_root(values, direction):

@@ -185,9 +185,21 @@ def force_scale(system, speed, duration):
 def to_modal(F, x):
     """η = T⁻¹ x."""
     out = np.empty(F.n)
-    out[:F.nr] = F.phi_r_inv @ x[F.r_idx]
-    out[F.nr:] = x[F.e_idx] / F.e_scale
+    to_modal_into(F.nr, F.r_idx, F.e_idx, F.phi_r_inv, F.e_scale, x, out)
     return out
+
+
+def to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, x, eta):
+    """η = T⁻¹ x into eta (T: the dense block phi_r on the coordinates r_idx, the scales
+    e_scale on e_idx)."""
+    eta[:nr] = phi_r_inv @ x[r_idx]
+    eta[nr:] = x[e_idx] / e_scale
+
+
+def to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, eta, x):
+    """x = T η into x, for one state (n,)."""
+    x[r_idx] = phi_r @ eta[:nr]
+    x[e_idx] = eta[nr:] * e_scale
 
 
 def to_physical(F, eta):

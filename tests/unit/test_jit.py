@@ -5,21 +5,15 @@ import pytest
 from fem_impact.kernel import driver, jit, linear
 
 
-def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypatch):
-    monkeypatch.setattr(jit, "_ENABLED", [])
+def test_auto_compiles_every_scene_where_numba_is_installed(monkeypatch):
     monkeypatch.setattr(jit, "numba_available", lambda: True)
-    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": True)
-    assert jit.use_compiled("auto", True, 30)                      # the compiled core: always
-    assert not jit.use_compiled("auto", False, 30)
-    assert jit.use_compiled("auto", False, jit.LARGE_RUN_MODES)
-    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": False)
-    assert not jit.use_compiled("auto", False, 10 * jit.LARGE_RUN_MODES)   # no surprise compile of minutes
-    assert jit.use_compiled("auto", True, 30)
-    monkeypatch.setattr(jit, "_ENABLED", [True])
-    assert jit.use_compiled("auto", False, 30)
-    assert jit.use_compiled(True, False, 30) and not jit.use_compiled(False, True, 10_000)
+    monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
+    assert jit.use_compiled("auto") and jit.use_compiled(True) and not jit.use_compiled(False)
+    monkeypatch.setenv("FEM_IMPACT_JIT", "0")
+    assert not jit.use_compiled("auto") and not jit.use_compiled(True)
+    monkeypatch.delenv("FEM_IMPACT_JIT")
     monkeypatch.setattr(jit, "numba_available", lambda: False)
-    assert not jit.use_compiled(True, True, 30) and not jit.use_compiled("auto", True, 30)
+    assert not jit.use_compiled(True) and not jit.use_compiled("auto")
 
 
 def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch):

@@ -28,8 +28,10 @@ import fem_impact
 from fem_impact.compare.convergence import cost
 from fem_impact.kernel import collocation as col
 from fem_impact.kernel import events as ev
-from fem_impact.kernel.basis import ladder, new_cache, slot_for
+from fem_impact.kernel.basis import fill_slot, ladder
 from fem_impact.kernel.control import FIRST_STEP, accepted, rejected
+from fem_impact.kernel.driver import nonlinear_arguments, shorten
+from fem_impact.kernel.oscillators import new_work
 from fem_impact.kernel.form import build_form, to_modal, to_physical
 from fem_impact.restitution import kinematic_restitution, rigid_model, rigid_velocities
 from fem_impact.simulation import initial_contacts, time_scales
@@ -45,34 +47,84 @@ def split_at(system, x, speed, duration):
     return build_form(dataclasses.replace(system, q_base=q), speed, duration)
 
 
-def one_step(F, L, C, h, level, h_ref, eta, vel, u0, rest0, active, rtol, tols):
+class Step:
+    """The kernel's arrays for one step of a form F (its per-length basis in one slot, the
+    unknowns and the scratch of `driver.integrate`), so that a step is taken with the
+    kernel's own functions (`collocation`, `driver.shorten`)."""
+
+    def __init__(self, F, L):
+        N, K = F.n, F.beta.shape[0]
+        self.F, self.L = F, L
+        self.w, self.z, self.rigid, self.beta, _, self.g_modal = nonlinear_arguments(F, L)[:6]
+        self.T = nonlinear_arguments(F, L)[16:22]           # nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale
+        self.slot = [np.zeros((4, 5, N)), np.zeros((4, 5, N)), np.zeros((4, N)), np.zeros((4, N))] + \
+            [np.zeros(N) for _ in range(4)] + [np.zeros((3 * K, 3 * K)), np.zeros((3 * K, 3 * K)),
+                                               np.zeros((3 * K, K)), np.zeros((3 * K, K)),
+                                               np.zeros((K, 3)), np.zeros((K, 3))] + \
+            [np.zeros((K, K)) for _ in range(3)] + [np.zeros(N), np.zeros(N)]
+        self.basis_work = [np.zeros((5, 5, N)), np.zeros((5, 5, N)), new_work()]
+        self.u, self.rest = np.zeros((K, 4)), np.zeros((4, N))
+        self.gamma, self.rate = np.zeros((K, 4)), np.zeros((K, 4))
+        self.trial = [np.zeros((K, 4)), np.zeros((4, N)), np.zeros((K, 4)), np.zeros((K, 4))]
+        self.work = [np.zeros((3, 5, N)), np.zeros((2, col.ANDERSON_DEPTH + 1, 3 * N)), np.zeros((3, K)),
+                     np.zeros((2, L.free.shape[0])), np.zeros(K, dtype=np.bool_), np.zeros((3 * K, 3 * K)),
+                     np.zeros((4, 3 * K)), np.zeros(3 * K, dtype=np.int64)]
+
+    def fill(self, h):
+        fill_slot(self.w, self.z, self.rigid, self.beta, self.g_modal, h, *self.slot, *self.basis_work, True)
+
+    def solve(self, eta, vel, u0, rest0, active, tol, tol_rest, memory):
+        RL, RLV, A, B, *_ = self.slot
+        H, HV = self.slot[8], self.slot[9]
+        col.start_guess(u0, rest0, np.repeat(u0[:, None], 4, axis=1), np.repeat(rest0[None], 4, axis=0),
+                        active, self.u, self.rest)
+        return col.solve_nonlinear(self.F.law, self.F.law_params, self.w, self.z, self.beta, *self.T, self.L,
+                                   A, B, RL, RLV, H, HV, eta, vel, self.u, self.rest, active, tol, tol_rest,
+                                   memory, self.gamma, self.rate, *self.work)
+
+
+def one_step(F, L, h, level, h_ref, eta, vel, u0, rest0, active, rtol, tols):
     """The kernel's accepted step from (η, η̇) (retried until its error is ≤ 1), shortened to
-    a contact switch if one shows: (slot, u, rest, γ, γ̇, error, level, h, switch, retries)."""
+    a contact switch if one shows: (step, h_step, err, level, h, switch, retries)."""
     memory = F.memory0.copy()
     tol_gamma, tol_rate, tol_energy = rtol * F.speed * F.duration, rtol * F.speed, rtol * F.energy_scale
+    step = Step(F, L)
+    RL, RLV, A, B, RE, REV, RQ, RQV = step.slot[:8]
+    HE, HEV, HER = step.slot[14:17]
+    f, eta1, vel1, fx = np.zeros((4, F.n)), np.zeros(F.n), np.zeros(F.n), np.zeros(F.n)
+    nodes, kvec, phys, no_contact = step.work[0], step.work[2], step.work[3], step.work[4]
     retries = 0
     while True:
-        s = slot_for(C, F, h, level, True)
-        ok, u, rest, gamma, rate = col.collocate(F, L, C, s, eta, vel, u0, rest0,
-                                                 np.repeat(u0[:, None], 4, axis=1),
-                                                 np.repeat(rest0[None], 4, axis=0), active,
-                                                 tols[0], tols[1], memory)
-        err = col.error_norm(F, C, s, u, rest, tol_gamma, tol_rate) if ok else np.inf
+        step.fill(h)
+        ok = step.solve(eta, vel, u0, rest0, active, tols[0], tols[1], memory)
+        err = col.error_norm(step.beta, step.rigid, HE, HEV, HER, RE, REV, step.u, step.rest, tol_gamma,
+                             tol_rate) if ok else np.inf
         if err <= 1.0:
-            e1, v1 = col.end_state(F, C, s, eta, vel, u, rest)
-            err = max(err, col.midpoint_error(F, L, C, s, eta, vel, e1, v1, u, rest, tol_gamma,
+            col.forcing_into(step.beta, step.rest, step.u, f)
+            col.end_state_into(step.w, step.z, RL, RLV, h, eta, vel, f, eta1, vel1)
+            col.midpoint_state(step.w, step.z, A, B, RL, RLV, eta, vel, step.u, f, nodes, kvec[0])
+            col.nonlinear_forcing(step.w, step.z, *step.T, L, nodes[1, 4], nodes[2, 4], kvec[0], fx,
+                                  kvec[1], kvec[2], phys, no_contact)
+            err = max(err, col.midpoint_error(F.law, F.law_params, step.w, step.rigid, step.beta, RQ, RQV,
+                                              eta1, vel1, kvec[0], f, fx, kvec[1], kvec[2], tol_gamma,
                                               tol_rate, tol_energy, memory))
         if err <= 1.0:
             break
         retries += 1
         level, h = ladder(h_ref, 0.25 * h) if not ok else rejected(h_ref, h, err, np.inf)
-    k, direction, kind = ev.first_switch(F.law, F.law_params, F.with_memory, active, gamma, rate, memory)
+    h_step = h
+    k, direction, kind = ev.first_switch(F.law, F.law_params, F.with_memory, active, step.gamma, step.rate,
+                                         memory)
     if k >= 0:
         values = np.empty(4)
-        ev.node_switch_values(F.law, F.law_params, kind, k, gamma, rate, memory, values)
-        s, u, rest, gamma, rate = ev.shorten(F, L, C, h, eta, vel, u0, rest0, u, rest, active, tols,
-                                             memory, values, k, direction, kind)
-    return s, u, rest, err, level, h, (k, direction, kind), retries
+        ev.node_switch_values(F.law, F.law_params, kind, k, step.gamma, step.rate, memory, values)
+        u_full, rest_full = step.u.copy(), step.rest.copy()
+        h_step = shorten(F.law, F.law_params, step.w, step.z, step.rigid, step.beta, step.g_modal, *step.T, L,
+                         F.speed, F.duration, h, eta, vel, u0, rest0, u_full, rest_full, active, tols[0],
+                         tols[1], memory, values, k, direction, kind, *step.slot, *step.basis_work, step.u,
+                         step.rest, step.gamma, step.rate, *step.trial, *step.work)
+        step.u, step.rest = step.trial[0], step.trial[1]
+    return step, h_step, err, level, h, (k, direction, kind), retries
 
 
 def run(modes, rtol, mid=True):
@@ -92,13 +144,18 @@ def run(modes, rtol, mid=True):
         tol_force = 1e-12 * F.force_scale
         tols = (tol_force, tol_force * max(np.abs(F.beta).max(), 1e-300))
         eta, vel = to_modal(F, x), to_modal(F, xd)
-        rest0 = col.nonlinear_forcing(F, L, eta, vel, u0)[0] + u0 @ F.beta
-        C = new_cache(F.n, len(u0))
-        s, u, rest, err, level, h, (k, direction, kind), tries = one_step(
-            F, L, C, h, level, h_ref, eta, vel, u0, rest0, active, rtol, tols)
-        eta, vel = col.end_state(F, C, s, eta, vel, u, rest)
-        x, xd = to_physical(F, eta), to_physical(F, vel)
-        steps, retries, u0 = steps + 1, retries + tries, u[:, 3].copy()
+        rest0 = np.zeros(F.n)
+        col.nonlinear_forcing(F.w, F.z, *nonlinear_arguments(F, L)[16:22], L, eta, vel, u0, rest0,
+                              np.zeros(len(u0)), np.zeros(len(u0)), np.zeros((2, nf)),
+                              np.zeros(len(u0), dtype=np.bool_))
+        rest0 = rest0 + u0 @ F.beta
+        step, h_step, err, level, h, (k, direction, kind), tries = one_step(
+            F, L, h, level, h_ref, eta, vel, u0, rest0, active, rtol, tols)
+        f = col.forcing(F, step.rest, step.u)
+        eta1, vel1 = np.zeros(F.n), np.zeros(F.n)
+        col.end_state_into(F.w, F.z, step.slot[0], step.slot[1], h_step, eta, vel, f, eta1, vel1)
+        x, xd = to_physical(F, eta1), to_physical(F, vel1)
+        steps, retries, u0 = steps + 1, retries + tries, step.u[:, 3].copy()
         if k >= 0 and kind == ev.CONTACT:
             active[k], u0[k] = direction > 0, 0.0
             if direction < 0:

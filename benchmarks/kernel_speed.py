@@ -4,8 +4,9 @@
                                       [--scenes ...] [--json FILE]
 
 Prints (docs/benchmarks.md): a header (time, load average, numba, BLAS pinned to one thread
-with threadpoolctl, Exudyn's version); the process costs (cold compile in an empty cache,
-warm load, `fem-impact run axial-free` as a whole process against `python -c "import
+with threadpoolctl, Exudyn's version); the process costs (cold compile in an empty cache: the
+linear core by `simulate('axial-free')`, the nonlinear loop alone by
+`simulate('transverse-free')`; warm load, `fem-impact run axial-free` as a whole process against `python -c "import
 numpy"`); per call, warm, the default `simulate(scene)` against the interpreted path, DOP853
 rtol 1e-9, the hand-written `solve_ivp` model (axial_by_hand.py) and Exudyn
 (axial_exudyn.py) at their best settings within 1e-6 of e_ref; time against mode count;
@@ -91,6 +92,7 @@ def process_costs(args, repeats) -> dict:
     """Cold compile, warm load and whole process, each the CPU of a fresh child process."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
+    run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('transverse-free')"]
     # the load alone, measured inside the child after an interpreted run has imported the
     # rest: numba's import, the cache load and a 2-mode compiled run
     load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.kernel import jit; "
@@ -108,6 +110,13 @@ def process_costs(args, repeats) -> dict:
             out["cold_compile_cpu_s"], out["cold_compile_wall_s"] = cost.child_cost(run, env)
             print(f"cold compile (empty cache, {' '.join(run[1:])!r}): "
                   f"{out['cold_compile_cpu_s']:.1f} s CPU, {out['cold_compile_wall_s']:.1f} s wall")
+            with tempfile.TemporaryDirectory() as alone:     # the nonlinear loop alone, cold
+                nonlinear = dict(env, XDG_CACHE_HOME=alone)
+                out["cold_compile_nonlinear_cpu_s"], out["cold_compile_nonlinear_wall_s"] = \
+                    cost.child_cost(run_nonlinear, nonlinear)
+            print(f"cold compile of the nonlinear loop alone (empty cache, "
+                  f"{' '.join(run_nonlinear[1:])!r}): {out['cold_compile_nonlinear_cpu_s']:.1f} s CPU, "
+                  f"{out['cold_compile_nonlinear_wall_s']:.1f} s wall")
         else:                                      # the user's own cache: warm, or compiled once
             print("cold compile: not measured (--quick or --interpreted, or numba missing)")
         if jit.numba_available() and not args.interpreted:
@@ -174,8 +183,7 @@ def exudyn_candidates(e_ref, out):
 def per_call(scene, args, data) -> dict:
     e_ref = reference(scene)
     calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
-    if scene.startswith("axial"):
-        calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
+    calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
     if scene == "axial-free":
         rtol, rows = hand_best(e_ref)
@@ -272,6 +280,7 @@ def targets(data) -> list:
         check(f"{scene}: time({target_modes})/time(30)", measured, limit, False)
     proc = data["process"]
     check("cold compile, s CPU", proc.get("cold_compile_cpu_s"), 30, False)
+    check("cold compile of the nonlinear loop, s CPU", proc.get("cold_compile_nonlinear_cpu_s"), 30, False)
     check("warm load, s CPU", proc.get("warm_load_cpu_s"), 0.3, False)
     run = next((r["cpu_s"] for r in data["per_call"].get("axial-free", {}).get("candidates", [])
                 if r["name"].startswith("default")), None)

@@ -1,6 +1,5 @@
-"""Shared fixtures: paper scenes are simulated once per test session; the kernel's compiled
-entries are compiled (or loaded) once, before the first test, in a subprocess with a hard
-timeout."""
+"""Shared fixtures: paper scenes are simulated once per test session; the compiled core is
+compiled (or loaded) once, before the first test, in a subprocess with a hard timeout."""
 
 import functools
 import os
@@ -13,15 +12,14 @@ import pytest
 import fem_impact
 from fem_impact.kernel import jit
 
-COMPILE_TIMEOUT = 600        # s of wall time: 10x both entries' compile on a quiet machine
+COMPILE_TIMEOUT = 600        # s of wall time: 20x the compiled core's compile on a quiet machine
 
 
 def pytest_sessionstart(session):
-    """Compile the kernel's two entries up front, so that no test carries their one-time cost
-    (about 20 + 30 s of CPU on a cold cache) and a stalled compile fails here, visibly,
-    instead of hanging inside numba where pytest's timeout cannot reach it."""
-    if not jit.numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0" or \
-            (jit.cache_is_warm("linear") and jit.cache_is_warm("nonlinear")):
+    """Compile the compiled core up front, so that no test carries its one-time cost (about
+    20 s of CPU on a cold cache) and a stalled compile fails here, visibly, instead of
+    hanging inside numba where pytest's timeout cannot reach it."""
+    if not jit.numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0" or jit.cache_is_warm("linear"):
         return
     start = time.perf_counter()
     print(f"\nfem-impact tests: compiling the kernel's compiled core once ({jit.cache_dir()}) ...",

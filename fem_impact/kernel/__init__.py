@@ -23,7 +23,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     from fem_impact.kernel import jit as jitting
     from fem_impact.kernel.form import to_modal
     from fem_impact.kernel.trajectory import KernelTrajectory
-    compiled = jitting.use_compiled(jit)
+    compiled = jitting.use_compiled(jit, form.linear, form.n)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])

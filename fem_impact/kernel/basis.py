@@ -48,6 +48,22 @@ def ladder(h_ref, h):
     return j, h_ref * 2.0 ** (j / LEVELS_PER_OCTAVE)
 
 
+def fill(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV, HE,
+         HEV, HER, g_end, gv_end, D, V, work, midpoint):
+    """`fill_slot` for the nonlinear loop: run from Python (the loop interpreted) it calls a
+    compiled `fill_slot` where numba is installed (`fem_impact.kernel.jit.compiled_function`);
+    compiled code runs `fill_slot` itself for this function (jit registers it so)."""
+    global _FILL_SLOT
+    if _FILL_SLOT is None:
+        from fem_impact.kernel import jit
+        _FILL_SLOT = jit.compiled_function(fill_slot)
+    _FILL_SLOT(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV, HE,
+               HEV, HER, g_end, gv_end, D, V, work, midpoint)
+
+
+_FILL_SLOT = None
+
+
 def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
               G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, midpoint=True):
     """Everything a step of length h (s) needs, for modes (ω, ζ) and contacts β, written

@@ -24,7 +24,7 @@ from fem_impact import motion
 from fem_impact.laws import dispatch as laws
 from fem_impact.kernel.basis import AT_MID, LAG, QUAD_AT_C2, WEIGHTS
 from fem_impact.kernel.form import to_modal_into, to_physical_into
-from fem_impact.kernel.oscillators import damping_work, free_mode, free_motion, monomial_responses
+from fem_impact.kernel.oscillators import damping_work, free_motion, free_motion_into, monomial_responses
 
 MAX_ITERATIONS = 40
 ANDERSON_DEPTH = 5
@@ -104,12 +104,7 @@ def embedded_defect(u, k):
 
 def forcing_into(beta, rest, u, f):
     """Modal forcing node values f (4, modes): the rest minus the contact forces along β."""
-    for m in range(4):
-        for j in range(beta.shape[1]):
-            acc = 0.0
-            for k in range(beta.shape[0]):
-                acc += u[k, m] * beta[k, j]
-            f[m, j] = rest[m, j] - acc
+    f[:4] = rest - u.T @ beta
 
 
 def forcing(F, rest, u):
@@ -122,16 +117,15 @@ def forcing(F, rest, u):
 def node_states_into(w, z, A, B, RL, RLV, eta0, vel0, f, eta, vel, points):
     """(η, η̇) at the points 0..points−1 of a step (0: the start; then nodes 1..3 and the
     midpoint 4) for node forcing values f (4, modes), into eta, vel (points, modes), from
-    the slot's free-motion coefficients A, B and responses RL, RLV."""
-    for j in range(w.shape[0]):
-        zw = z[j] * w[j]
-        e0, v0 = eta0[j], vel0[j]
-        eta[0, j], vel[0, j] = e0, v0
-        for i in range(1, points):
-            fe = A[i - 1, j] * e0 + B[i - 1, j] * (v0 + zw * e0)
-            fv = A[i - 1, j] * v0 - B[i - 1, j] * (w[j] * w[j] * e0 + zw * v0)
-            eta[i, j] = fe + RL[0, i, j] * f[0, j] + RL[1, i, j] * f[1, j] + RL[2, i, j] * f[2, j] + RL[3, i, j] * f[3, j]
-            vel[i, j] = fv + RLV[0, i, j] * f[0, j] + RLV[1, i, j] * f[1, j] + RLV[2, i, j] * f[2, j] + RLV[3, i, j] * f[3, j]
+    the slot's free-motion coefficients A, B and responses RL, RLV (array expressions over
+    the modes: one loop each where numba compiles them, numpy's where it does not)."""
+    zw = z * w
+    eta[0], vel[0] = eta0, vel0
+    for i in range(1, points):
+        eta[i] = A[i - 1] * eta0 + B[i - 1] * (vel0 + zw * eta0) + RL[0, i] * f[0] + RL[1, i] * f[1] \
+            + RL[2, i] * f[2] + RL[3, i] * f[3]
+        vel[i] = A[i - 1] * vel0 - B[i - 1] * (w * w * eta0 + zw * vel0) + RLV[0, i] * f[0] \
+            + RLV[1, i] * f[1] + RLV[2, i] * f[2] + RLV[3, i] * f[3]
 
 
 def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u, f,
@@ -182,17 +176,9 @@ def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_
                               uk, fx, gk, rk, phys, no_contact)
             for k in range(K):
                 gamma[k, i], rate[k, i] = gk[k], rk[k]
-            for j in range(N):
-                acc = 0.0
-                for k in range(K):
-                    acc += u[k, i] * beta[k, j]
-                g_new[(i - 1) * N + j] = fx[j] + acc
-        worst = 0.0
-        for i in range(1, 4):
-            for j in range(N):
-                res[(i - 1) * N + j] = g_new[(i - 1) * N + j] - rest[i, j]
-                worst = max(worst, abs(res[(i - 1) * N + j]))
-        change = max(worst / rest_scale,
+            g_new[(i - 1) * N:i * N] = fx + uk @ beta
+        res[:] = g_new - rest[1:].ravel()
+        change = max(np.abs(res).max() / rest_scale,
                      contact_newton(law, law_params, H, HV, u, gamma, rate, active, memory, J,
                                     scratch[0], scratch[1], scratch[2], sel, scratch[3]) / tol)
         if change <= 1.0:
@@ -248,40 +234,26 @@ def start_guess(u0, rest0, u_guess, rest_guess, active, u, rest):
 
 def end_state_into(w, z, RL, RLV, h, eta0, vel0, f, eta, vel):
     """(η, η̇) at the end of a nonlinear step of length h (s) with node forcing f (4, modes),
-    into eta, vel."""
-    for j in range(w.shape[0]):
-        e, v = free_mode(w[j], z[j], eta0[j], vel0[j], h)
-        for m in range(4):
-            e = e + RL[m, 3, j] * f[m, j]
-            v = v + RLV[m, 3, j] * f[m, j]
-        eta[j], vel[j] = e, v
+    into eta, vel (not eta0, vel0)."""
+    free_motion_into(w, z, eta0, vel0, h, eta, vel)
+    for m in range(4):
+        eta[:] = eta + RL[m, 3] * f[m]
+        vel[:] = vel + RLV[m, 3] * f[m]
 
 
 def error_norm(beta, rigid, HE, HEV, HER, RE, REV, u, rest, tol_gamma, tol_rate):
     """Scaled local error (≤ 1 accepts the step) of a nonlinear scene: response at the step
     end to the cubic minus the embedded quadratic (contact forces and the rest forcing), on
     γ, γ̇ and the rigid part of γ̇ of every contact."""
-    K, N = beta.shape[0], beta.shape[1]
-    worst = 0.0
-    for k in range(K):
-        d_gamma, d_rate, d_rigid = 0.0, 0.0, 0.0
-        for l in range(K):
-            d = embedded_defect(u, l)
-            d_gamma += HE[k, l] * d
-            d_rate += HEV[k, l] * d
-            d_rigid += HER[k, l] * d
-        d_gamma, d_rate, d_rigid = -d_gamma, -d_rate, -d_rigid
-        a_gamma, a_rate, a_rigid = 0.0, 0.0, 0.0
-        for j in range(N):
-            defect = rest[2, j] - (QUAD_AT_C2[0] * rest[0, j] + QUAD_AT_C2[1] * rest[1, j]
-                                   + QUAD_AT_C2[2] * rest[3, j])
-            a_gamma += beta[k, j] * (RE[j] * defect)
-            a_rate += beta[k, j] * (REV[j] * defect)
-            if rigid[j]:
-                a_rigid += beta[k, j] * (REV[j] * defect)
-        worst = max(worst, abs(d_gamma + a_gamma) / tol_gamma, abs(d_rate + a_rate) / tol_rate,
-                    abs(d_rigid + a_rigid) / tol_rate)
-    return worst
+    d = np.empty(u.shape[0])
+    for k in range(u.shape[0]):
+        d[k] = embedded_defect(u, k)
+    defect = rest[2] - (QUAD_AT_C2[0] * rest[0] + QUAD_AT_C2[1] * rest[1] + QUAD_AT_C2[2] * rest[3])
+    d_gamma = -(HE @ d) + beta @ (RE * defect)
+    d_rate = -(HEV @ d) + beta @ (REV * defect)
+    d_rigid = -(HER @ d) + (beta * rigid) @ (REV * defect)
+    return max(np.abs(d_gamma).max() / tol_gamma, np.abs(d_rate).max() / tol_rate,
+               np.abs(d_rigid).max() / tol_rate)
 
 
 def midpoint_state(w, z, A, B, RL, RLV, eta0, vel0, u, f, nodes, u_mid):
@@ -300,30 +272,16 @@ def midpoint_error(law, law_params, w, rigid, beta, RQ, RQV, eta1, vel1, u_mid, 
     and `nonlinear_forcing`) against the cubic's value there (node forcing f). It catches
     a forcing that oscillates faster than the step resolves (the strongly coupled mode of a
     clamped frame), which the node values alone cannot show. Measured on γ, γ̇, the rigid
-    part of γ̇ and the energy the defect would put into the modes. `true` is overwritten
-    with the defect."""
-    N, K = w.shape[0], beta.shape[0]
-    defect = true
-    for j in range(N):
-        defect[j] = true[j] - (AT_MID[0] * f[0, j] + AT_MID[1] * f[1, j] + AT_MID[2] * f[2, j] + AT_MID[3] * f[3, j])
-    for k in range(K):
+    part of γ̇ and the energy the defect would put into the modes."""
+    defect = true - (AT_MID[0] * f[0] + AT_MID[1] * f[1] + AT_MID[2] * f[2] + AT_MID[3] * f[3])
+    for k in range(beta.shape[0]):
         law_force = laws.contact_force(law[k], law_params[k], gamma[k], rate[k], memory[k])[0]
         if u_mid[k] != 0.0 or law_force != 0.0:
-            for j in range(N):
-                defect[j] = defect[j] - (law_force - u_mid[k]) * beta[k, j]
-    energy = 0.0
-    for j in range(N):
-        energy += abs(vel1[j] * (RQV[j] * defect[j]) + w[j] * w[j] * eta1[j] * (RQ[j] * defect[j]))
-    worst = energy / tol_energy
-    for k in range(K):
-        d_gamma, d_rate, d_rigid = 0.0, 0.0, 0.0
-        for j in range(N):
-            d_gamma += beta[k, j] * (RQ[j] * defect[j])
-            d_rate += beta[k, j] * (RQV[j] * defect[j])
-            if rigid[j]:
-                d_rigid += beta[k, j] * (RQV[j] * defect[j])
-        worst = max(worst, abs(d_gamma) / tol_gamma, abs(d_rate) / tol_rate, abs(d_rigid) / tol_rate)
-    return worst
+            defect = defect - (law_force - u_mid[k]) * beta[k]
+    d_eta, d_vel = RQ * defect, RQV * defect
+    energy = np.abs(vel1 * d_vel + w * w * eta1 * d_eta).sum()
+    return max(np.abs(beta @ d_eta).max() / tol_gamma, np.abs(beta @ d_vel).max() / tol_rate,
+               np.abs((beta * rigid) @ d_vel).max() / tol_rate, energy / tol_energy)
 
 
 def dissipated(w, z, damping_off, h, eta0, vel0, f, node_vel, coef, D8, V8, work):

@@ -6,10 +6,12 @@ takes plain arrays and numbers (the Form's, `nonlinear_arguments`), the scene's 
 every step as packed rows (`record.row_layout`, plus each step's rest forcing), from which
 any state of the run is rebuilt exactly (`fem_impact.kernel.trajectory`).
 
-Numba-shaped like the linear core: every work array allocated once per run, scalar loops
-over modes and contacts, nothing allocated per step but the record's rare growth and the
-equations' own small arrays (`motion.accelerations`). numba compiles it in seconds
-(`fem_impact.kernel.jit`); where numba is absent the same source runs interpreted.
+Shaped like the linear core: every work array allocated once per run, scalar loops or
+single array expressions over modes and contacts, nothing allocated per step but the
+record's rare growth, a few small arrays of the fixed point and the equations' own
+(`motion.accelerations`). numba compiles it in about a minute of CPU, most of it for the
+equations, which every level of the loop above them compiles again (docs/kernel.md §6,
+`fem_impact.kernel.jit`); where numba is absent the same source runs interpreted.
 
 Steps follow the error estimate of `collocation.error_norm` and `midpoint_error` (order-4
 rule, factor in [0.2, 4], lengths on the ladder of `basis`); a step in which a contact
@@ -21,15 +23,13 @@ and checks the certificate of separation for good at their ends.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from fem_impact.kernel import collocation as col
 from fem_impact.kernel import control as ctl
 from fem_impact.kernel import events as ev
 from fem_impact.kernel import flight
-from fem_impact.kernel.basis import NEXT, POINTS, SLOTS, fill_slot, ladder
+from fem_impact.kernel.basis import NEXT, POINTS, SLOTS, fill, ladder
 from fem_impact.kernel.linear import (NO_LEVEL, UNCACHED, all_finite, any_active, contact_zeros,
                                       updated_memory, viscous_work)
 from fem_impact.kernel.oscillators import GAUSS_S, new_work
@@ -134,7 +134,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
         if cached:
             s = level % (SLOTS - 1)
         if not cached or levels[s] != level:
-            fill_slot(w, z, rigid, beta, g_modal, h, RL[s], RLV[s], A[s], B[s], RE[s], REV[s], RQ[s],
+            fill(w, z, rigid, beta, g_modal, h, RL[s], RLV[s], A[s], B[s], RE[s], REV[s], RQ[s],
                       RQV[s], H[s], HV[s], H0[s], HV0[s], G[s], GV[s], HE[s], HEV[s], HER[s],
                       g_end[s], gv_end[s], D, V, work, True)
             lengths[s] = h
@@ -255,7 +255,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
     for _ in range(ev.MAX_EVENT_ITERATIONS):
         if not lo < trial < hi:
             trial = 0.5 * (lo + hi)
-        fill_slot(w, z, rigid, beta, g_modal, trial, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
+        fill(w, z, rigid, beta, g_modal, trial, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
                   G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, True)
         col.start_guess(u0, rest0, u_full, rest_full, active, u, rest)
         col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
@@ -276,14 +276,14 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
         trial = nxt
     if best < 0.0:                                           # no trial beyond: the full step
         best = h
-        fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
+        fill(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
                   HE, HEV, HER, g_end, gv_end, D, V, work, True)
         col.start_guess(u0, rest0, u_full, rest_full, active, u_best, rest_best)
         col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
                             A, B, RL, RLV, H, HV, eta, vel, u_best, rest_best, active, tol, tol_rest,
                             memory, gamma_best, rate_best, nodes, past, kvec, phys, no_contact, J,
                             scratch, sel)
-    fill_slot(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
+    fill(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
               HE, HEV, HER, g_end, gv_end, D, V, work, True)
     return best
 

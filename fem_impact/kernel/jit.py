@@ -4,16 +4,22 @@ The kernel's functions are plain Python on arrays and numbers. numba compiles tw
 from them (`register_jitable`: callable from compiled code, unchanged from Python), each
 cached on disk so that later processes load it instead of compiling (docs/kernel.md §6):
 
-* "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core);
-* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies.
-
-Both are numba-shaped (plain arrays in, work arrays allocated once per run, scalar loops),
-so each compiles in seconds and loads in a fraction of one (`COMPILE_SECONDS`).
+* "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
+  numba-shaped scalar loops, so it compiles in seconds and loads in a fraction of one;
+* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies: plain
+  arrays in and work arrays allocated once per run like the core, but it calls the scene's
+  equations (`fem_impact.motion`, numpy-shaped: SciPy's right-hand side runs them
+  interpreted) through five levels of the loop, and numba compiles a function's whole call
+  tree again at every level above it: its cold compile takes about a minute of CPU
+  (`COMPILE_SECONDS`; docs/kernel.md §6 says where it goes).
 
 `use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
-numba); "auto" (default) runs every scene compiled wherever numba is installed, compiling
-an entry on its first use with one line on stderr (`python -m fem_impact.kernel.jit`
-compiles both ahead). FEM_IMPACT_JIT=0 in the environment runs everything interpreted.
+numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
+compiling it on first use with one line on stderr, and a nonlinear one compiled only when
+the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
+simulations) or the run is large and that entry's cache is already warm: a single run never
+starts a compile of a minute by surprise (`python -m fem_impact.kernel.jit --nonlinear`
+compiles both).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
 kernel's sources, so editing any of them never loads stale machine code. Its index sits
@@ -38,11 +44,15 @@ MODULES = ("fem_impact.equations", "fem_impact.contact", "fem_impact.motion",
            "fem_impact.kernel.control", "fem_impact.kernel.collocation", "fem_impact.kernel.flight",
            "fem_impact.kernel.record", "fem_impact.kernel.events", "fem_impact.kernel.linear",
            "fem_impact.kernel.driver")
+LARGE_RUN_MODES = 150          # "auto" runs a nonlinear scene compiled from this many modes on
 ENTRIES = {"linear": ("fem_impact.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.kernel.driver", "run_kernel")}
-# what a cold compile costs (s of CPU on a quiet 2-core machine, each entry alone in a fresh
-# process with an empty cache: `python benchmarks/kernel_speed.py --compile`)
-COMPILE_SECONDS = {"linear": 20, "nonlinear": 30}
+# compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
+PIECES = (("fem_impact.kernel.basis", "fill_slot"),)
+# what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
+# cache: benchmarks/kernel_speed.py's process costs; the nonlinear loop measured 56-62 s on
+# this shared 2-core machine, 98 s before its rework, docs/kernel.md §6)
+COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 _COMPILED = {}
 _ENABLED = []
 
@@ -56,18 +66,24 @@ def numba_available() -> bool:
 
 
 def enable() -> bool:
-    """Kept for callers about to run many simulations: "auto" already runs every scene
-    compiled where numba is installed. False if numba is not installed."""
+    """Run nonlinear scenes compiled too from now on in this process (one about to run many
+    simulations); False if numba is not installed."""
     if not numba_available():
         return False
     _ENABLED.append(True)
     return True
 
 
-def use_compiled(setting) -> bool:
-    """Whether a run is compiled: `setting` is True, False or "auto" (compiled wherever
-    numba is installed); FEM_IMPACT_JIT=0 in the environment runs everything interpreted."""
-    return setting is not False and numba_available() and os.environ.get("FEM_IMPACT_JIT") != "0"
+def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
+    """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
+    the environment runs everything interpreted."""
+    if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
+        return False
+    if setting is True or linear:
+        return True
+    if _ENABLED:
+        return True
+    return modes >= LARGE_RUN_MODES and cache_is_warm("nonlinear")
 
 
 def source_stamp() -> str:
@@ -118,14 +134,34 @@ class _Announced:
 
 
 def _register_jitable():
-    """Make every kernel function callable from compiled code."""
-    from numba.extending import register_jitable
+    """Make every kernel function callable from compiled code; `basis.fill`, which from
+    Python calls a compiled `fill_slot`, runs as `basis.fill_slot` there."""
+    from numba.extending import overload, register_jitable
+    from fem_impact.kernel import basis
     for name in MODULES:
         module = importlib.import_module(name)
         for obj in vars(module).values():
             if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
-                register_jitable(obj)
+                if obj is basis.fill:
+                    overload(obj, strict=False)(lambda *args: basis.fill_slot)
+                else:
+                    register_jitable(obj)
                 obj._jit_registered = True
+
+
+def compiled_function(func):
+    """`func` (a kernel function called from Python) compiled by numba and cached like the
+    entries, or `func` itself where numba is not installed or FEM_IMPACT_JIT=0."""
+    if not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
+        return func
+    key = (func.__module__, func.__name__)
+    if key not in _COMPILED:
+        import numba
+        from fem_impact.kernel.cache_heal import heal_on_load
+        _register_jitable()
+        _install_locator()
+        _COMPILED[key] = heal_on_load(numba.njit(cache=True)(func))     # a damaged cache: rebuilt
+    return _COMPILED[key]
 
 
 def _install_locator():
@@ -150,7 +186,7 @@ def _install_locator():
         @classmethod
         def from_function(cls, py_func, py_file):
             key = (py_func.__module__, py_func.__name__)
-            if key in ENTRIES.values():
+            if key in ENTRIES.values() or key in PIECES:
                 return cls(py_file)
             return None
 
@@ -183,25 +219,22 @@ def cache_is_warm(kind: str = "linear") -> bool:
 def warm_up(nonlinear: bool = False):
     """Compile the linear core (and with `nonlinear`, the nonlinear time loop) or load them
     from the disk cache, with a small run each."""
-    for kind in ("linear", "nonlinear") if nonlinear else ("linear",):
-        _small_run(kind)
-
-
-def _small_run(kind):
     from fem_impact.scene_io import load_scene
     from fem_impact.simulation import simulate
-    scene, count = ("axial-free", "rod") if kind == "linear" else ("transverse-free", "beam")
-    simulate(load_scene(scene, [f"bodies.{count}.modes.count=2", "solver.jit=true"]))
+    simulate(load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
+    if nonlinear:
+        simulate(load_scene("transverse-free", ["bodies.beam.modes.count=2", "solver.jit=true"]))
 
 
 def main(argv=None):
-    """`python -m fem_impact.kernel.jit [--linear]`: compile the kernel's entries now (with
-    `--linear` only the linear core) and say how long each took."""
+    """`python -m fem_impact.kernel.jit [--nonlinear]`: compile the kernel now and say how
+    long it took."""
     argv = sys.argv[1:] if argv is None else argv
-    for kind in ["linear"] if "--linear" in argv else ["linear", "nonlinear"]:
+    kinds = ["linear", "nonlinear"] if "--nonlinear" in argv else ["linear"]
+    for kind in kinds:
         cold = not cache_is_warm(kind)
         start = time.process_time()
-        _small_run(kind)
+        warm_up(nonlinear=kind == "nonlinear")
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
               f"{time.process_time() - start:.1f} s CPU ({cache_dir()})")
 

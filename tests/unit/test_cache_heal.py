@@ -82,9 +82,13 @@ def test_a_readable_cache_is_left_alone_and_errors_of_the_code_propagate(cached)
 
 
 def test_the_kernel_entries_are_guarded(monkeypatch):
-    """`compiled_entry` wraps what it compiles without compiling it (numba compiles lazily)."""
+    """`compiled_entry` and `compiled_function` wrap what they compile without compiling it
+    (numba compiles lazily)."""
+    from fem_impact.kernel import basis
     monkeypatch.setattr(jit, "_COMPILED", {})
     for kind in ("linear", "nonlinear"):
         entry = jit.compiled_entry(kind)
         entry = getattr(entry, "func", entry)                  # the first call's announcement
         assert getattr(entry._cache, "_heals", False) and not entry.signatures
+    piece = jit.compiled_function(basis.fill_slot)
+    assert getattr(piece._cache, "_heals", False) and not piece.signatures

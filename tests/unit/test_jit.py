@@ -5,15 +5,21 @@ import pytest
 from fem_impact.kernel import driver, jit, linear
 
 
-def test_auto_compiles_every_scene_where_numba_is_installed(monkeypatch):
+def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypatch):
+    monkeypatch.setattr(jit, "_ENABLED", [])
     monkeypatch.setattr(jit, "numba_available", lambda: True)
-    monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
-    assert jit.use_compiled("auto") and jit.use_compiled(True) and not jit.use_compiled(False)
-    monkeypatch.setenv("FEM_IMPACT_JIT", "0")
-    assert not jit.use_compiled("auto") and not jit.use_compiled(True)
-    monkeypatch.delenv("FEM_IMPACT_JIT")
+    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": True)
+    assert jit.use_compiled("auto", True, 30)                      # the compiled core: always
+    assert not jit.use_compiled("auto", False, 30)
+    assert jit.use_compiled("auto", False, jit.LARGE_RUN_MODES)
+    monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": False)
+    assert not jit.use_compiled("auto", False, 10 * jit.LARGE_RUN_MODES)   # no surprise compile of minutes
+    assert jit.use_compiled("auto", True, 30)
+    monkeypatch.setattr(jit, "_ENABLED", [True])
+    assert jit.use_compiled("auto", False, 30)
+    assert jit.use_compiled(True, False, 30) and not jit.use_compiled(False, True, 10_000)
     monkeypatch.setattr(jit, "numba_available", lambda: False)
-    assert not jit.use_compiled(True) and not jit.use_compiled("auto")
+    assert not jit.use_compiled(True, True, 30) and not jit.use_compiled("auto", True, 30)
 
 
 def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch):
@@ -46,7 +52,7 @@ def test_the_kernel_locator_files_the_entries_in_the_cache_folder(tmp_path, monk
         found = locator.from_function(entry, module.__file__)
         assert found.get_cache_path() == str(jit.cache_dir())
         assert found.get_source_stamp() == jit.source_stamp()
-    assert locator.from_function(driver.start_rest, driver.__file__) is None
+    assert locator.from_function(driver.integrate, driver.__file__) is None
 
 
 def test_the_compiled_sources_are_the_kernels_modules():

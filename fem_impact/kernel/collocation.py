@@ -140,8 +140,7 @@ def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta,
     q, qd = motion.full_state(L, x, xd)
     acc = motion.accelerations(L, q, qd, u.copy(), False, no_contact, gamma, rate)
     to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, acc, f)
-    for j in range(w.shape[0]):
-        f[j] = f[j] + 2.0 * z[j] * w[j] * vel[j] + w[j] * w[j] * eta[j]
+    f[:] = f + 2.0 * z * w * vel + w * w * eta
 
 
 def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,

@@ -184,6 +184,9 @@ def per_call(scene, args, data) -> dict:
     e_ref = reference(scene)
     calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
     calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
+    if not scene.startswith("axial") and jit.numba_available() and not args.interpreted:
+        # the nonlinear loop compiled (what "auto" runs only after jit.enable())
+        calls["compiled (solver.jit=true)"] = fem_call(scene, ["solver.jit=true"])
     calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
     if scene == "axial-free":
         rtol, rows = hand_best(e_ref)

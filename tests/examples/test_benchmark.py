@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 SECTIONS = {"header", "process", "per_call", "scaling", "accuracy", "targets", "wall_time_s"}
-TARGETS = 14          # issue 16's targets that the benchmark measures (sweep and report apart)
+TARGETS = 15          # issue 16's targets that the benchmark measures (sweep and report apart)
 
 
 @pytest.mark.timeout(240)

@@ -9,9 +9,9 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
 * "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies: plain
   arrays in and work arrays allocated once per run like the core, but it calls the scene's
   equations (`fem_impact.motion`, numpy-shaped: SciPy's right-hand side runs them
-  interpreted) through five levels of the loop, and numba compiles a function's whole call
-  tree again at every level above it: its cold compile takes about a minute of CPU
-  (`COMPILE_SECONDS`; docs/kernel.md §6 says where it goes).
+  interpreted) through five levels of the loop: its cold compile takes most of a minute
+  of CPU (`COMPILE_SECONDS`; docs/kernel.md §6 says where it goes). While an entry
+  compiles, LLVM optimises its code once, in the entry (`optimised_once`).
 
 `use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
@@ -30,6 +30,7 @@ same compiled code, and `cache_is_warm` tells the truth about what a run will lo
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import inspect
@@ -50,8 +51,9 @@ ENTRIES = {"linear": ("fem_impact.kernel.linear", "run_linear"),
 # compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
 PIECES = (("fem_impact.kernel.basis", "fill_slot"),)
 # what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
-# cache: benchmarks/kernel_speed.py's process costs; the nonlinear loop measured 56-62 s on
-# this shared 2-core machine, 98 s before its rework, docs/kernel.md §6)
+# cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:
+# the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
+# §6; rounded up to the minute that sweeps and the convergence study print)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 _COMPILED = {}
 _ENABLED = []
@@ -127,7 +129,8 @@ class _Announced:
         print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
               f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
               f"{cache_dir()})", file=sys.stderr, flush=True)
-        out = self.func(*args)
+        with optimised_once(ENTRIES[self.kind][1]):
+            out = self.func(*args)
         self.done = True
         _COMPILED[self.kind] = self.func
         return out
@@ -202,6 +205,37 @@ def call(entry, *args):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         return entry(*args)
+
+
+@contextlib.contextmanager
+def optimised_once(entry):
+    """While the entry named `entry` compiles, LLVM optimises its code once, in the entry.
+
+    numba compiles every function into a library that links the code of all it calls and
+    runs LLVM's optimisation over the lot, so a function five calls deep (the equations,
+    under the nonlinear loop) is optimised again at every level above it: most of the
+    loop's compile went there (docs/kernel.md §6). Only the entry runs: everything numba
+    compiles on the way (the kernel's other functions, numba's own implementations of numpy
+    calls) is compiled only to be linked into it. So here those libraries skip that final
+    optimisation, and the entry's, which links them all, gets numba's full pipeline: its
+    machine code is optimised as before, once. Where numba's code library does not have
+    the method this relies on, nothing changes (the compile is only slower)."""
+    try:
+        from numba.core.codegen import CPUCodeLibrary
+        full = CPUCodeLibrary._optimize_final_module
+    except (ImportError, AttributeError):
+        yield
+        return
+
+    def optimise(library):
+        if library.name == entry:
+            full(library)
+
+    CPUCodeLibrary._optimize_final_module = optimise
+    try:
+        yield
+    finally:
+        CPUCodeLibrary._optimize_final_module = full
 
 
 def index_name(kind: str) -> str:

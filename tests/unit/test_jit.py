@@ -63,3 +63,25 @@ def test_the_compiled_sources_are_the_kernels_modules():
     imported |= {m.__name__ for m in vars(lin).values() if type(m).__name__ == "module"}
     kernel_modules = {m for m in imported if m.startswith("fem_impact.")}
     assert kernel_modules <= set(jit.MODULES), kernel_modules - set(jit.MODULES)
+
+
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_only_the_entry_gets_the_final_optimisation_while_it_compiles():
+    """Inside `optimised_once(entry)` every other library (compiled only to be linked into
+    the entry) skips numba's final module optimisation; the entry's gets it, and after the
+    compile everything is optimised as usual."""
+    from numba.core.codegen import CPUCodeLibrary
+    full = CPUCodeLibrary._optimize_final_module
+    seen = []
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(CPUCodeLibrary, "_optimize_final_module", lambda library: seen.append(library.name))
+    try:
+        with jit.optimised_once("run_kernel"):
+            for name in ("integrate", "run_kernel", "dot_2_impl.<locals>.<lambda>"):
+                CPUCodeLibrary._optimize_final_module(type("Library", (), {"name": name})())
+        assert seen == ["run_kernel"]
+        CPUCodeLibrary._optimize_final_module(type("Library", (), {"name": "integrate"})())
+        assert seen == ["run_kernel", "integrate"]
+    finally:
+        monkey.undo()
+    assert CPUCodeLibrary._optimize_final_module is full

@@ -6,15 +6,20 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
 
 * "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
   numba-shaped scalar loops, so it compiles in seconds and loads in a fraction of one;
-* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies, written
-  over small numpy arrays: its compile takes minutes of CPU.
+* "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies: plain
+  arrays in and work arrays allocated once per run like the core, but it calls the scene's
+  equations (`fem_impact.model.motion`, numpy-shaped: SciPy's right-hand side runs them
+  interpreted) through five levels of the loop: its cold compile takes most of a minute
+  of CPU (`COMPILE_SECONDS`; docs/kernel.md §6 says where it goes). While an entry
+  compiles, LLVM optimises its code once, in the entry (`optimised_once`).
 
 `use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
 compiling it on first use with one line on stderr, and a nonlinear one compiled only when
 the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
 simulations) or the run is large and that entry's cache is already warm: a single run never
-starts a compile of minutes by surprise (`fem-impact compile` compiles both).
+starts a compile of a minute by surprise (`fem-impact compile --nonlinear`
+compiles both).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
 kernel's sources, so editing any of them never loads stale machine code. Its index sits
@@ -25,6 +30,7 @@ same compiled code, and `cache_is_warm` tells the truth about what a run will lo
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib
 import inspect
@@ -43,8 +49,11 @@ ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
 # compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
 PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
-# what a cold compile costs (s of CPU on a quiet 2-core machine, benchmarks/kernel_speed.py)
-COMPILE_SECONDS = {"linear": 20, "nonlinear": 170}
+# what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
+# cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:
+# the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
+# §6; rounded up to the minute that sweeps and the convergence study print)
+COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 _COMPILED = {}
 _ENABLED = []
 
@@ -119,7 +128,8 @@ class _Announced:
         print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
               f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
               f"{cache_dir()})", file=sys.stderr, flush=True)
-        out = self.func(*args)
+        with optimised_once(ENTRIES[self.kind][1]):
+            out = self.func(*args)
         self.done = True
         _COMPILED[self.kind] = self.func
         return out
@@ -127,7 +137,7 @@ class _Announced:
 
 def _register_jitable():
     """Make every kernel function callable from compiled code; `basis.fill`, which from
-    Python calls a compiled `fill_slot`, runs as `basis.fill_in_slot` there."""
+    Python calls a compiled `fill_slot`, runs as `basis.fill_slot` there."""
     from numba.extending import overload, register_jitable
     from fem_impact.solvers.kernel import basis
     for name in MODULES:
@@ -135,7 +145,7 @@ def _register_jitable():
         for obj in vars(module).values():
             if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
                 if obj is basis.fill:
-                    overload(obj)(lambda C, F, s, h: basis.fill_in_slot)
+                    overload(obj, strict=False)(lambda *args: basis.fill_slot)
                 else:
                     register_jitable(obj)
                 obj._jit_registered = True
@@ -194,6 +204,37 @@ def call(entry, *args):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPerformanceWarning)
         return entry(*args)
+
+
+@contextlib.contextmanager
+def optimised_once(entry):
+    """While the entry named `entry` compiles, LLVM optimises its code once, in the entry.
+
+    numba compiles every function into a library that links the code of all it calls and
+    runs LLVM's optimisation over the lot, so a function five calls deep (the equations,
+    under the nonlinear loop) is optimised again at every level above it: most of the
+    loop's compile went there (docs/kernel.md §6). Only the entry runs: everything numba
+    compiles on the way (the kernel's other functions, numba's own implementations of numpy
+    calls) is compiled only to be linked into it. So here those libraries skip that final
+    optimisation, and the entry's, which links them all, gets numba's full pipeline: its
+    machine code is optimised as before, once. Where numba's code library does not have
+    the method this relies on, nothing changes (the compile is only slower)."""
+    try:
+        from numba.core.codegen import CPUCodeLibrary
+        full = CPUCodeLibrary._optimize_final_module
+    except (ImportError, AttributeError):
+        yield
+        return
+
+    def optimise(library):
+        if library.name == entry:
+            full(library)
+
+    CPUCodeLibrary._optimize_final_module = optimise
+    try:
+        yield
+    finally:
+        CPUCodeLibrary._optimize_final_module = full
 
 
 def index_name(kind: str) -> str:

@@ -181,7 +181,8 @@ def _point(v):
 def _integrate(system, form, solver, initially, t_end, speed, duration):
     if solver.method == MODAL_METHOD:
         from fem_impact.solvers import kernel
-        return kernel.run(system, form, solver.rtol, initially, t_end, solver.jit, solver.max_steps)
+        return kernel.run(system, form, solver.rtol, initially, t_end, solver.jit, solver.max_steps,
+                          estimated_steps(form, solver, duration))
     from fem_impact.solvers.scipy_ivp import integrate
     from fem_impact.solvers.separation import SeparationCheck
     other = [c.name for c in system.scene.contacts.values() if c.law != "hertz"]

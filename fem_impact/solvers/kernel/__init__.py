@@ -17,13 +17,14 @@ import numpy as np
 MAX_STEPS = 1_000_000
 
 
-def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
+def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS, expected_steps=0.0):
     """Integrate `system` (its `kernel.form.build_form`) from t = 0 to the first of:
-    separated for good, t_end (s)."""
+    separated for good, t_end (s); `expected_steps` (foreseen, 0 if not known) lets "auto"
+    compile a long nonlinear run (`jit.use_compiled`)."""
     from fem_impact.solvers.kernel import jit as jitting
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
-    compiled = jitting.use_compiled(jit, form.linear, form.n)
+    compiled = jitting.use_compiled(jit, form.linear, form.n, expected_steps)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])

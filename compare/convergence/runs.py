@@ -187,7 +187,7 @@ def post_separation_spread(result) -> float:
     return float(max(values) - min(values))
 
 
-COMPILE_FROM_RUNS = 100        # a cold nonlinear loop is compiled (~3 min CPU) only for this many runs
+COMPILE_FROM_RUNS = 100        # a cold nonlinear loop is compiled (~1 min CPU) only for this many runs
 
 
 def _compiled_kernel(runs: int, progress) -> bool:
@@ -204,7 +204,7 @@ def _compiled_kernel(runs: int, progress) -> bool:
             return False
         if progress:
             print(f"compiling the modal kernel's nonlinear loop once (about "
-                  f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
+                  f"{jit.COMPILE_SECONDS['nonlinear']} s of CPU; cached for later runs)",
                   file=sys.stderr, flush=True)
     warm_up(nonlinear=True)
     jit.enable()

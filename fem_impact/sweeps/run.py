@@ -229,7 +229,7 @@ def _compile_for(base, points, progress) -> bool:
         return False
     if not jit.cache_is_warm("nonlinear") and progress != "quiet":
         print(f"fem-impact sweep: compiling the modal kernel's nonlinear loop once (about "
-              f"{jit.COMPILE_SECONDS['nonlinear'] // 60} min of CPU; cached for later runs)",
+              f"{jit.COMPILE_SECONDS['nonlinear']} s of CPU; cached for later runs)",
               file=sys.stderr, flush=True)
     warm_up(nonlinear=True)
     return True

@@ -6,7 +6,7 @@
 Prints (docs/benchmarks.md): a header (time, load average, numba, BLAS pinned to one thread
 with threadpoolctl, Exudyn's version); the process costs (cold compile in an empty cache: the
 linear core by `simulate('axial-free')`, the nonlinear loop alone by
-`simulate('transverse-free')`; warm load, `fem-impact run axial-free` as a whole process against `python -c "import
+`simulate('transverse-free')` with solver.jit=true; warm load, `fem-impact run axial-free` as a whole process against `python -c "import
 numpy"`); per call, warm, the default `simulate(scene)` against the interpreted path, DOP853
 rtol 1e-9, the hand-written `solve_ivp` model (axial_by_hand.py) and Exudyn
 (axial_exudyn.py) at their best settings within 1e-6 of e_ref; time against mode count;
@@ -92,7 +92,9 @@ def process_costs(args, repeats) -> dict:
     """Cold compile, warm load and whole process, each the CPU of a fresh child process."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
-    run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('transverse-free')"]
+    # solver.jit=true: "auto" runs a small nonlinear scene interpreted, which compiles nothing
+    run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate("
+                     "fem_impact.load_scene('transverse-free', ['solver.jit=true']))"]
     # the load alone, measured inside the child after an interpreted run has imported the
     # rest: numba's import, the cache load and a 2-mode compiled run
     load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.simulation import warm_up; "

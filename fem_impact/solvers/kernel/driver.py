@@ -31,7 +31,7 @@ from fem_impact.solvers.kernel import events as ev
 from fem_impact.solvers.kernel import flight
 from fem_impact.solvers.kernel.basis import NEXT, POINTS, SLOTS, fill, ladder
 from fem_impact.solvers.kernel.linear import (NO_LEVEL, UNCACHED, all_finite, any_active, contact_zeros,
-                                      updated_memory, viscous_work)
+                                              slot_cache, updated_memory, viscous_work)
 from fem_impact.solvers.kernel.oscillators import GAUSS_S, new_work
 from fem_impact.solvers.kernel.record import add_event, copy_into, grow, record_row, row_width
 
@@ -64,16 +64,8 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
     N, K, M = w.shape[0], beta.shape[0], memory0.shape[1]
     eta, vel, active = eta.copy(), vel.copy(), active.copy()
     # the per-length cache (docs/kernel.md §2): slot j mod (SLOTS − 1), UNCACHED for events
-    levels = np.full(SLOTS, NO_LEVEL, dtype=np.int64)
-    lengths = np.zeros(SLOTS)
-    RL, RLV = np.empty((SLOTS, 4, 5, N)), np.empty((SLOTS, 4, 5, N))
-    A, B = np.empty((SLOTS, 4, N)), np.empty((SLOTS, 4, N))
-    RE, REV, RQ, RQV = np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N))
-    H, HV = np.empty((SLOTS, 3 * K, 3 * K)), np.empty((SLOTS, 3 * K, 3 * K))
-    H0, HV0 = np.empty((SLOTS, 3 * K, K)), np.empty((SLOTS, 3 * K, K))
-    G, GV = np.empty((SLOTS, K, 3)), np.empty((SLOTS, K, 3))
-    HE, HEV, HER = np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K))
-    g_end, gv_end = np.empty((SLOTS, N)), np.empty((SLOTS, N))
+    (levels, lengths, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV, HE, HEV, HER,
+     g_end, gv_end) = slot_cache(N, K)
     D, V, work = np.empty((5, POINTS.shape[0], N)), np.empty((5, POINTS.shape[0], N)), new_work()
     D8, V8 = np.empty((4, GAUSS_S.shape[0], 1)), np.empty((4, GAUSS_S.shape[0], 1))
     # the step's unknowns (node forces u, rest forcing), its results and their scratch

@@ -46,16 +46,8 @@ def run_linear(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on,
     N, K, M = w.shape[0], beta.shape[0], memory0.shape[1]
     eta, vel, active = eta.copy(), vel.copy(), active.copy()
     # the per-length cache (docs/kernel.md §2): slot j mod (SLOTS − 1), UNCACHED for events
-    levels = np.full(SLOTS, NO_LEVEL, dtype=np.int64)
-    lengths = np.zeros(SLOTS)
-    RL, RLV = np.empty((SLOTS, 4, 5, N)), np.empty((SLOTS, 4, 5, N))
-    A, B = np.empty((SLOTS, 4, N)), np.empty((SLOTS, 4, N))
-    RE, REV, RQ, RQV = np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N))
-    H, HV = np.empty((SLOTS, 3 * K, 3 * K)), np.empty((SLOTS, 3 * K, 3 * K))
-    H0, HV0 = np.empty((SLOTS, 3 * K, K)), np.empty((SLOTS, 3 * K, K))
-    G, GV = np.empty((SLOTS, K, 3)), np.empty((SLOTS, K, 3))
-    HE, HEV, HER = np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K))
-    g_end, gv_end = np.empty((SLOTS, N)), np.empty((SLOTS, N))
+    (levels, lengths, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV, HE, HEV, HER,
+     g_end, gv_end) = slot_cache(N, K)
     D, V, work = np.empty((5, 5, N)), np.empty((5, 5, N)), new_work()
     D8, V8 = np.empty((4, GAUSS_S.shape[0], 1)), np.empty((4, GAUSS_S.shape[0], 1))
     # the step's unknowns and scratch
@@ -376,3 +368,21 @@ def viscous_work(law, law_params, h, active, gamma, rate, memory):
             _, _, rate_v = laws.power_split(law[k], law_params[k], gamma[k, i], rate[k, i], memory[k])
             total += h * WEIGHTS[i] * rate_v
     return total
+
+
+def slot_cache(N, K):
+    """The per-length cache's arrays for N modes and K contacts (docs/kernel.md §2),
+    allocated once per run: each slot's level and length, its oscillator responses, the
+    contact couplings H, the end-state parts; no slot is filled yet (levels NO_LEVEL)."""
+    levels = np.full(SLOTS, NO_LEVEL, dtype=np.int64)
+    lengths = np.zeros(SLOTS)
+    RL, RLV = np.empty((SLOTS, 4, 5, N)), np.empty((SLOTS, 4, 5, N))
+    A, B = np.empty((SLOTS, 4, N)), np.empty((SLOTS, 4, N))
+    RE, REV, RQ, RQV = np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N)), np.empty((SLOTS, N))
+    H, HV = np.empty((SLOTS, 3 * K, 3 * K)), np.empty((SLOTS, 3 * K, 3 * K))
+    H0, HV0 = np.empty((SLOTS, 3 * K, K)), np.empty((SLOTS, 3 * K, K))
+    G, GV = np.empty((SLOTS, K, 3)), np.empty((SLOTS, K, 3))
+    HE, HEV, HER = np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K)), np.empty((SLOTS, K, K))
+    g_end, gv_end = np.empty((SLOTS, N)), np.empty((SLOTS, N))
+    return (levels, lengths, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV, HE, HEV, HER,
+            g_end, gv_end)

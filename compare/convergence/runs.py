@@ -223,22 +223,26 @@ class SideTask:
 
 
 def _side_worker(task: SideTask, compiled=False):
-    if compiled:
-        from fem_impact.solvers.kernel import jit
-        jit.enable()
-    try:
-        return task.function(*task.args), None
-    except Exception as exc:     # the caller computes it again where it is needed, to raise it
-        return None, f"{type(exc).__name__}: {exc}"
+    return _guarded(task.function, task.args, compiled)
 
 
 def _worker(scene, overrides, compiled=False):
+    return _guarded(_run_record, (scene, overrides), compiled)
+
+
+def _run_record(scene, overrides) -> dict:
+    return run_scene(scene, overrides).to_dict()
+
+
+def _guarded(function, args, compiled):
+    """(function(*args), None) in a pool worker, or (None, the error's message): the parent
+    reruns a failed task where it is needed, to raise it there."""
     if compiled:
         from fem_impact.solvers.kernel import jit
         jit.enable()
     try:
-        return run_scene(scene, overrides).to_dict(), None
-    except Exception as exc:     # reported to the parent, which reruns to raise it there
+        return function(*args), None
+    except Exception as exc:
         return None, f"{type(exc).__name__}: {exc}"
 
 

@@ -23,17 +23,21 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 
+def rod_modes(n: int, attachment: str):
+    """(kᵢ, φᵢ(0), bᵢ) of n unit-mass-normalised modes of the rod's attachment: wavenumbers
+    (ω = k c/L), values at the struck end, momenta per unit rod mass (1/L)∫φᵢ dx."""
+    if attachment == "free":
+        return np.arange(1, n + 1) * np.pi, np.sqrt(2.0) * np.ones(n), np.zeros(n)
+    k = (2 * np.arange(1, n + 1) - 1) * np.pi / 2
+    return k, np.zeros(n), np.sqrt(2.0) / k
+
+
 def axial_impact(modes=30, rtol=1e-10, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4,
                  youngs=98e9, stiffness=6.4875e9, speed=2.0, attachment="free"):
     """(e, right-hand-side evaluations) of the paper's axial impact from a direct model."""
     c = np.sqrt(youngs * area * length / rod)                 # bar wave speed, m/s
     n = modes
-    if attachment == "free":
-        k = np.arange(1, n + 1) * np.pi
-        phi0, b = np.sqrt(2.0) * np.ones(n), np.zeros(n)      # φᵢ(0); no momentum
-    else:
-        k = (2 * np.arange(1, n + 1) - 1) * np.pi / 2
-        phi0, b = np.zeros(n), np.sqrt(2.0) / k
+    k, phi0, b = rod_modes(n, attachment)
     omega2 = (k * c / length) ** 2
     coupling = 1.0 - b @ b                                    # the frame's share of the rod's mass
 

@@ -52,12 +52,8 @@ def build(modes=30, striker=0.2, rod=4.0, length=1.5, area=np.pi * 1e-4, youngs=
     from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
 
     c = np.sqrt(youngs * area * length / rod)                 # bar wave speed, m/s
-    if attachment == "free":
-        k = np.arange(1, modes + 1) * np.pi
-        phi0, b = np.sqrt(2.0) * np.ones(modes), np.zeros(modes)    # φᵢ(0)
-    else:
-        k = (2 * np.arange(1, modes + 1) - 1) * np.pi / 2
-        phi0, b = np.zeros(modes), np.sqrt(2.0) / k
+    from axial_by_hand import rod_modes                      # the same modes as the hand model
+    k, phi0, b = rod_modes(modes, attachment)
     omega = k * c / length
     size = 2 + modes
     mass = np.diag(np.concatenate([[striker, rod], np.full(modes, rod)]))

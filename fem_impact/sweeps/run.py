@@ -217,7 +217,7 @@ def _compile_for(base, points, progress) -> bool:
     """Whether the workers run a nonlinear scene compiled too. What they will run compiled
     is compiled (or loaded from the disk cache) here first, so the workers only load it: a
     linear scene's core always ("auto" runs it compiled; seconds, once), a nonlinear
-    scene's time loop from COMPILE_FROM_POINTS points on (minutes, once)."""
+    scene's time loop from COMPILE_FROM_POINTS points on (about a minute, once)."""
     from fem_impact.simulation import warm_up
     from fem_impact.solvers.kernel import jit
     if points == 0 or not jit.numba_available():

@@ -60,8 +60,13 @@ def test_grid_rows_equal_fem_impact_run(tmp_path):
                 assert float(row[key]) == expected[key], key        # exactly: repr round trip
 
 
+# enough points that the interrupt lands mid-sweep: a point of the 8-mode rod costs ~1 ms
+# (structures built once), so 40 points were all stored before a Ctrl-C could arrive
+POINTS = 2000
+
+
 def test_interrupted_sweep_resumes_to_the_same_table(tmp_path):
-    args = ["sweep", "axial-free", "--vary", "bodies.striker.velocity.0=linspace(0.5,5,40)",
+    args = ["sweep", "axial-free", "--vary", f"bodies.striker.velocity.0=linspace(0.5,5,{POINTS})",
             "--set", FEW_MODES, "--out", str(tmp_path / "cut")]
     proc = subprocess.Popen(CLI + args + ["--jobs", "2"], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -74,12 +79,12 @@ def test_interrupted_sweep_resumes_to_the_same_table(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 130, err
     stored = len(read_table(tmp_path / "cut"))
-    assert 2 <= stored < 40
-    assert f"interrupted: {stored} of 40 points stored" in err and "Traceback" not in err
+    assert 2 <= stored < POINTS
+    assert f"interrupted: {stored} of {POINTS} points stored" in err and "Traceback" not in err
     again = _cli(*args, "--jobs", "1")
     assert again.returncode == 0, again.stderr
-    assert f"{40 - stored} computed, {stored} reused" in again.stdout
-    fem_impact.sweep("axial-free", {"bodies.striker.velocity.0": "linspace(0.5,5,40)"},
+    assert f"{POINTS - stored} computed, {stored} reused" in again.stdout
+    fem_impact.sweep("axial-free", {"bodies.striker.velocity.0": f"linspace(0.5,5,{POINTS})"},
                      overrides=[FEW_MODES], out=tmp_path / "whole", jobs=1)
     assert without_times(read_table(tmp_path / "cut")) == without_times(read_table(tmp_path / "whole"))
 

@@ -15,9 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from fem_impact.model import equations
-
-from fem_impact.model import motion
+from fem_impact.model import equations, motion
 from fem_impact.model.equations import rotation
 from fem_impact.model.bodies import FlexibleModel, flexible_model, model_is_pure, rigid_body_model
 from fem_impact.contact.hertz import hertz_energy

@@ -6,8 +6,9 @@ Per mode count (BLAS pinned to one thread): the frame's coupled frequency ω_c a
 reference inertia S/I_O, the kernel's steps and CPU time at the default rtol (best of
 `--repeats`, interpreted unless --jit) and |e − e_ref|, with e_ref from DOP853 at rtol
 1e-12 (1e-10 above 100 modes, where rtol 1e-12 takes too long); then time(last)/time(first).
-The figures of docs/kernel.md §5 come from it. Runs of many modes are slow (300 modes: ~2
-min per kernel run and longer for DOP853).
+The figures of docs/kernel.md §5 come from it. The kernel splits every step of a clamped
+frame at its own configuration (`fem_impact.solvers.kernel.relinearised`), so its steps do
+not follow ω_c; DOP853's do (300 modes: minutes).
 """
 
 from __future__ import annotations

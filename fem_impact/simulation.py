@@ -118,13 +118,12 @@ EXPLICIT_STEPS_PER_RADIAN = 0.8
 
 
 def estimated_steps(form, solver, duration):
-    """Steps a run will take, from its time scales: the impact and the flight until
-    separation for good last about two contact times (the time limit only bounds them)."""
-    span = 2.0 * duration
+    """Steps a SciPy run will take, from its time scales: the impact and the flight until
+    separation for good last about two contact times (the time limit only bounds them).
+    The kernel's steps follow the impact's accuracy, not the modes' frequencies: 0."""
     if solver.method == MODAL_METHOD:
-        from fem_impact.solvers.kernel.control import COUPLED_STEPS
-        h = form.coupled_period * COUPLED_STEPS * (solver.rtol / 1e-6) ** 0.25
-        return span / h if np.isfinite(h) else 0.0
+        return 0.0
+    span = 2.0 * duration
     steps = 0.0
     if solver.method in ("DOP853", "RK45"):
         steps = EXPLICIT_STEPS_PER_RADIAN * span * float(form.w.max())
@@ -133,12 +132,12 @@ def estimated_steps(form, solver, duration):
     return steps
 
 
-# what `estimated_steps` reads of a Form: 1/ω_c of a clamped frame (s) and the frequencies ω
-CostFloor = namedtuple("CostFloor", ["coupled_period", "w"])
+# what `estimated_steps` reads of a Form: its frequencies ω (rad/s)
+CostFloor = namedtuple("CostFloor", ["w"])
 
 
 def cost_floor(system) -> CostFloor:
-    """Bounds of a Form's time scales from the system alone, without its dense eigen-solve
+    """Bounds of a Form's frequencies from the system alone, without its dense eigen-solve
     (O(n³): 2000 clamped-frame modes take seconds to minutes): ω_j = √(k_j/m_j) of each
     mode with the reference coordinates held. Holding coordinates lowers the highest
     eigenvalue of K x = λ M₀ x (Rayleigh's quotient over a subspace) and the modal block
@@ -148,27 +147,21 @@ def cost_floor(system) -> CostFloor:
 
 
 def _cost_floor(system) -> CostFloor:
-    from fem_impact.solvers.kernel.form import coupled_period, decoupled, reduced_linear_part
+    from fem_impact.solvers.kernel.form import reduced_linear_part
     M0, K, _ = reduced_linear_part(system)
     elastic = K > 0.0
     w = np.sqrt(K[elastic] / np.diag(M0)[elastic])
-    coupled = ~decoupled(M0)[elastic]
-    return CostFloor(coupled_period(system, w[coupled]), w if w.size else np.zeros(1))
+    return CostFloor(w if w.size else np.zeros(1))
 
 
 def check_cost(form, solver, duration, floor=False):
-    """Refuse up front a run that would take more than solver.max_steps steps; `form` is a
-    Form, or with floor=True a `cost_floor` (whose estimate is a lower bound)."""
+    """Refuse up front a SciPy run that would take more than solver.max_steps steps; `form`
+    is a Form, or with floor=True a `cost_floor` (whose estimate is a lower bound)."""
     steps = estimated_steps(form, solver, duration)
     if steps <= solver.max_steps:
         return
-    if solver.method == MODAL_METHOD:
-        why = (f"its clamped frame makes the mode of {1.0 / form.coupled_period:.3g} rad/s strongly "
-               "nonlinear, so steps must resolve it (docs/kernel.md §5); use the free attachment's "
-               "modes (e.g. beam-pinned-free), fewer modes or a looser rtol")
-    else:
-        why = (f"{solver.method} steps are limited by the highest mode ({form.w.max():.3g} rad/s) or by "
-               "solver.max_step; the default method, modal-collocation, is not")
+    why = (f"{solver.method} steps are limited by the highest mode ({form.w.max():.3g} rad/s) or by "
+           "solver.max_step; the default method, modal-collocation, is not")
     raise SceneError("solver.max_steps", f"this run needs {'at least' if floor else 'about'} "
                      f"{steps:.3g} steps, more than "
                      f"solver.max_steps = {solver.max_steps}: {why}; or raise solver.max_steps")
@@ -181,8 +174,7 @@ def _point(v):
 def _integrate(system, form, solver, initially, t_end, speed, duration):
     if solver.method == MODAL_METHOD:
         from fem_impact.solvers import kernel
-        return kernel.run(system, form, solver.rtol, initially, t_end, solver.jit, solver.max_steps,
-                          estimated_steps(form, solver, duration))
+        return kernel.run(system, form, solver.rtol, initially, t_end, solver.jit, solver.max_steps)
     from fem_impact.solvers.scipy_ivp import integrate
     from fem_impact.solvers.separation import SeparationCheck
     other = [c.name for c in system.scene.contacts.values() if c.law != "hertz"]

@@ -154,6 +154,12 @@ MUTATIONS = (
              "v = A[2, j] * vel0[j] - B[2, j] * (w[j] * w[j] * eta0[j] + zw * vel0[j])",
              "a linear scene's step ends without the velocity gravity adds over it",
              ("tests/validation/test_kernel.py",)),
+    Mutation("clamped frame split once", "fem_impact/solvers/kernel/relinearised.py",
+             "        split = x + 0.5 * (h or ctl.FIRST_STEP * form.duration) * xd",
+             "        split = y0[:nf]",
+             "every step of a clamped frame split at t = 0's configuration (no re-linearisation, "
+             "no step cap): the frame's coupled mode goes unresolved",
+             ("tests/validation/test_clamped_frame.py",)),
     # ---- contact laws and the time series
     Mutation("Thornton plastic slope +1 %", "fem_impact/contact/thornton.py",
              "    slope = math.pi * p[YIELD_PRESSURE] * p[RADIUS]\n    return p[YIELD_FORCE]",

@@ -81,12 +81,12 @@ def test_exudyn_model_agrees_with_the_kernel(scene, attachment):
 @pytest.mark.timeout(300)
 def test_rtol_calibration_finds_the_default():
     """benchmarks/rtol_calibration.py on the default and the next looser rtol: the default
-    meets the documented 1e-8 on every built-in scene and 2e-6 does not (transverse-rigid
-    3.0e-8, measured), so the verdict names the default. Interpreted (FEM_IMPACT_JIT=0:
+    meets the documented 1e-8 on every built-in scene and variant and 2e-6 does not
+    (transverse-rigid at 40 modes 1.5e-8, measured), so the verdict names the default. Interpreted (FEM_IMPACT_JIT=0:
     the same results to 1e-12), so that it never waits for a compile."""
     env = dict(os.environ, PYTHONPATH=str(ROOT), FEM_IMPACT_JIT="0")
     out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "rtol_calibration.py"),
                           "--rtols", "1e-6", "2e-6"], capture_output=True, text=True, timeout=280,
                          env=env)
     assert out.returncode == 0, out.stderr
-    assert "within 1e-08 on every built-in scene: rtol 1e-06 (the default)" in out.stdout
+    assert "within 1e-08 on every built-in scene and variant: rtol 1e-06 (the default)" in out.stdout

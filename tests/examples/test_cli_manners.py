@@ -132,12 +132,11 @@ def _wait_for_numpy(proc, limit=30.0):
 
 def test_ctrl_c_one_line_exit_130_no_files(tmp_path):
     csv = tmp_path / "long.csv"
-    # the clamped pendulum at 400 modes, interpreted: its step follows the highest coupled
-    # frame mode (docs/kernel.md §5), minutes of steps, so the run is surely still going (a
-    # compiled loop would not see the signal until it returned)
-    proc = subprocess.Popen(MODULE + ["run", "transverse-rigid", "--set", "bodies.beam.modes.count=400",
-                                      "--set", "solver.jit=false", "--set", "solver.max_steps=200000",
-                                      "--csv", str(csv)],
+    # the clamped pendulum at 1000 modes, interpreted: every step re-solves the frame's
+    # dense 1001² eigenproblem (docs/kernel.md §5), about a minute of steps, so the run is
+    # surely still going (a compiled loop would not see the signal until it returned)
+    proc = subprocess.Popen(MODULE + ["run", "transverse-rigid", "--set", "bodies.beam.modes.count=1000",
+                                      "--set", "solver.jit=false", "--csv", str(csv)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:
         _wait_for_numpy(proc)

@@ -66,6 +66,7 @@ def test_compiled_core_matches_the_interpreted_one():
 
 
 NONLINEAR_CASES = [("transverse-free", ["bodies.beam.modes.count=6"]),
+                   ("transverse-rigid", ["bodies.beam.modes.count=6"]),     # one loop call per step
                    ("axial-rigid", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
                    ("free-beam", ["bodies.beam.modes.count=6", "gravity=[0, -9.81]"])]
 NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~45 s of CPU

@@ -41,8 +41,6 @@ def test_gravity_with_a_gap_takes_no_steps_in_flight():
 @pytest.mark.parametrize("overrides, field", [
     (["bodies.beam.modes.count=500", 'solver.method="DOP853"'], "solver.max_steps"),
     (['solver.method="DOP853"', "solver.max_step=1e-300"], "solver.max_steps"),
-    (["bodies.beam.modes.count=300", "solver.max_steps=10000"], "solver.max_steps"),
-    (["bodies.beam.modes.count=500"], "solver.max_steps"),      # ~8e4 steps, 10 min: refused by default
     (["bodies.beam.modes.damping_ratio=1e6"], "bodies.beam.modes.damping_ratio"),
     (['solver.max_step=1e-6'], "solver.max_step"),
 ])

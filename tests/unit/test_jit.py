@@ -14,11 +14,6 @@ def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypa
     assert jit.use_compiled("auto", False, jit.LARGE_RUN_MODES)
     monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": False)
     assert not jit.use_compiled("auto", False, 10 * jit.LARGE_RUN_MODES)   # no surprise compile of minutes
-    # ... unless the run would take longer interpreted than the compile costs
-    breakeven = jit.COMPILE_SECONDS["nonlinear"] / jit.interpreted_seconds(1.0, 30)
-    assert jit.use_compiled("auto", False, 30, expected_steps=2 * breakeven)
-    assert not jit.use_compiled("auto", False, 30, expected_steps=0.5 * breakeven)
-    assert not jit.use_compiled(False, False, 30, expected_steps=2 * breakeven)
     assert jit.use_compiled("auto", True, 30)
     monkeypatch.setattr(jit, "_ENABLED", [True])
     assert jit.use_compiled("auto", False, 30)

@@ -17,20 +17,24 @@ import numpy as np
 MAX_STEPS = 1_000_000
 
 
-def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS, expected_steps=0.0):
+def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     """Integrate `system` (its `kernel.form.build_form`) from t = 0 to the first of:
-    separated for good, t_end (s); `expected_steps` (foreseen, 0 if not known) lets "auto"
-    compile a long nonlinear run (`jit.use_compiled`)."""
+    separated for good, t_end (s); a clamped frame's steps are split each at its own
+    configuration (`relinearised`)."""
     from fem_impact.solvers.kernel import jit as jitting
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
-    compiled = jitting.use_compiled(jit, form.linear, form.n, expected_steps)
+    compiled = jitting.use_compiled(jit, form.linear, form.n)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])
     active = np.array(initially, dtype=np.bool_)
     if form.linear:
         output = _run_linear(form, eta, vel, active, float(t_end), float(rtol), int(max_steps), compiled)
+    elif np.isfinite(form.coupled_period):
+        from fem_impact.solvers.kernel.relinearised import run_relinearised
+        return run_relinearised(system, form, float(rtol), active, float(t_end), int(max_steps),
+                                nonlinear_entry(compiled), compiled)
     else:
         output = _run_nonlinear(form, system.layout, eta, vel, active, float(t_end), float(rtol),
                                 int(max_steps), compiled)
@@ -48,15 +52,25 @@ def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):
     return _record(F, out[0], out[1], rest, out[2], out[3]) + tuple(out[4:])
 
 
+def nonlinear_entry(compiled):
+    """`driver.run_kernel`, compiled or interpreted."""
+    from fem_impact.solvers.kernel import jit as jitting
+    from fem_impact.solvers.kernel.driver import run_kernel
+    if not compiled:
+        return run_kernel
+    entry = jitting.compiled_entry("nonlinear")
+    return lambda *args: jitting.call(entry, *args)
+
+
 def _run_nonlinear(F, L, eta, vel, active, t_end, rtol, max_steps, compiled):
     """`driver.run_kernel` on the form's arrays and the layout; its record as the
     trajectory reads it."""
-    from fem_impact.solvers.kernel import jit as jitting
-    from fem_impact.solvers.kernel.driver import nonlinear_arguments, run_kernel
-    args = nonlinear_arguments(F, L) + (eta, vel, active, t_end, rtol, max_steps)
-    out = jitting.call(jitting.compiled_entry("nonlinear"), *args) if compiled else run_kernel(*args)
+    from fem_impact.solvers.kernel.driver import nonlinear_arguments
+    args = nonlinear_arguments(F, L) + (eta, vel, np.zeros(F.beta.shape[0]), active, False, t_end, rtol,
+                                        max_steps, 0.0)
+    out = nonlinear_entry(compiled)(*args)
     S, rows, rest_rows = out[:3]
-    return _record(F, S, rows, rest_rows[:S].reshape(S, 4, F.n), out[3], out[4]) + tuple(out[5:])
+    return _record(F, S, rows, rest_rows[:S].reshape(S, 4, F.n), out[3], out[4]) + tuple(out[5:12])
 
 
 def _record(F, S, rows, rest, events, ne):

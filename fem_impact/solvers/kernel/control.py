@@ -15,10 +15,6 @@ FIRST_STEP = 1e-3             # of the contact-time scale, at t = 0 and after a 
 FLIGHT_MIN = 1e-4             # of the contact time: the shortest free-flight step
 UNDERFLOW = 1e-14             # a step below this fraction of max(t, contact time) has failed
 ERROR_FLOOR = 1e-12           # error estimates below this grow the step by MAX_FACTOR
-# A clamped frame makes its highest mode strongly nonlinear (docs/kernel.md §5): steps then
-# resolve that mode, h ≤ COUPLED_STEPS·(rtol/1e-6)^¼/ω_c, calibrated so that the error in e
-# stays near 0.5 % of rtol as on the other scenes (benchmarks/kernel_speed.py shows it).
-COUPLED_STEPS = 6.7
 
 
 def rejected(h_ref, h, err, h_max):

@@ -38,28 +38,31 @@ from fem_impact.solvers.kernel.record import add_event, copy_into, grow, record_
 
 def run_kernel(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
                memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-               phi_r, phi_r_inv, e_scale, energy_scale, coupled_period, damping_off, L, eta, vel,
-               active, t_end, rtol, max_steps):
+               phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+               ever, t_end, rtol, max_steps, h_start):
     """Integrate a nonlinear scene from (η, η̇) and the contacts `active` at t = 0 until
     separated for good, t_end (s) or max_steps. The first 16 arguments are those of
     `linear.run_linear`; then the modal transform (nr, r_idx, e_idx, phi_r, phi_r_inv,
-    e_scale), the energy scale (J), the clamped frame's coupled period (s, inf for none),
-    the off-diagonal modal damping (nr, nr or empty) and the Layout L. Returns (steps, record
-    rows, rest rows (steps, 4·modes), events (E, 3) [t, k, ±1], E, end code, end time, η, η̇,
-    modal-damping and viscous energy (J), memories at the end)."""
+    e_scale), the energy scale (J), the off-diagonal modal damping (nr, nr or empty) and the
+    Layout L. A run may continue one before it (`relinearised`): `u_start` are the contact
+    forces at the start (N), `ever` whether a contact has been active, `h_start` the first
+    step's proposed length (s; 0 for the default, a thousandth of the contact time), and the
+    memories start at memory0. Returns (steps, record rows, rest rows (steps, 4·modes),
+    events (E, 3) [t, k, ±1], E, end code, end time, η, η̇, modal-damping and viscous energy
+    (J), memories at the end, the next step's proposed length (s))."""
     # the loop itself is `integrate`: numba compiles a function once per calling context
     # (the entry's compile flags differ from those of the functions it calls), so nothing
     # the loop calls is compiled twice when the entry only calls the loop
     return integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
                      memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-                     phi_r, phi_r_inv, e_scale, energy_scale, coupled_period, damping_off, L, eta, vel,
-                     active, t_end, rtol, max_steps)
+                     phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+                     ever, t_end, rtol, max_steps, h_start)
 
 
 def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
               memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-              phi_r, phi_r_inv, e_scale, energy_scale, coupled_period, damping_off, L, eta, vel,
-              active, t_end, rtol, max_steps):
+              phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+              ever, t_end, rtol, max_steps, h_start):
     """`run_kernel`'s loop."""
     N, K, M = w.shape[0], beta.shape[0], memory0.shape[1]
     eta, vel, active = eta.copy(), vel.copy(), active.copy()
@@ -87,7 +90,6 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
     S = 0
     damping, viscous, t = 0.0, 0.0, 0.0
     tol_gamma, tol_rate, tol_energy = rtol * speed * duration, rtol * speed, rtol * energy_scale
-    h_max = coupled_period * ctl.COUPLED_STEPS * (rtol / 1e-6) ** 0.25
     tol_force = 1e-12 * force_scale
     beta_max = 1e-300
     for k in range(K):
@@ -96,13 +98,21 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
     tol_rest = tol_force * beta_max
     h_ref = ctl.FIRST_STEP * duration
     level, h = 0, h_ref
-    # the rest forcing at the start (no contact force yet), the guess of every node
+    if h_start > 0.0:
+        level, h = ladder(h_ref, h_start)
+    # the rest forcing at the start, the guess of every node
+    copy_into(u_start, u0)
     col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u0, rest0,
                           kvec[1], kvec[2], phys, no_contact)
+    for k in range(K):
+        for j in range(N):
+            rest0[j] += u0[k] * beta[k, j]
     for i in range(4):
         copy_into(rest0, rest_guess[i])
+        for k in range(K):
+            u_guess[k, i] = u0[k]
     end_code = ctl.END_STEPS
-    ever = any_active(active)
+    ever = ever or any_active(active)
     while S < max_steps:
         if t >= t_end:
             end_code = ctl.END_TIME
@@ -154,7 +164,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
                                               kvec[0], f_step, fx, kvec[1], kvec[2], tol_gamma,
                                               tol_rate, tol_energy, memory))
         if err > 1.0:
-            level, h = ctl.rejected(h_ref, h, err, h_max)
+            level, h = ctl.rejected(h_ref, h, err, np.inf)
             continue
         k_ev, direction, kind = ev.first_switch(law, law_params, with_memory, active, gamma, rate, memory)
         if k_ev >= 0:
@@ -222,8 +232,8 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
                                          zeros):
                 end_code = ctl.END_SEPARATED
                 break
-        level, h = ctl.accepted(h_ref, h, err, h_max)
-    return S, rows, rest_rows, events, ne, end_code, t, eta, vel, damping, viscous, memory
+        level, h = ctl.accepted(h_ref, h, err, np.inf)
+    return S, rows, rest_rows, events, ne, end_code, t, eta, vel, damping, viscous, memory, h
 
 
 def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale,
@@ -288,6 +298,6 @@ def nonlinear_arguments(F, L):
     return linear_arguments(F) + (
         int(F.nr), c(F.r_idx, dtype=np.int64), c(F.e_idx, dtype=np.int64),
         c(F.phi_r, dtype=np.float64).reshape(F.nr, F.nr), c(F.phi_r_inv, dtype=np.float64).reshape(F.nr, F.nr),
-        c(F.e_scale, dtype=np.float64), float(F.energy_scale), float(F.coupled_period),
+        c(F.e_scale, dtype=np.float64), float(F.energy_scale),
         c(F.damping_off, dtype=np.float64).reshape(F.damping_off.shape[0], F.damping_off.shape[0]),
         L)

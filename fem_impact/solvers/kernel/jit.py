@@ -17,10 +17,10 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
 compiling it on first use with one line on stderr, and a nonlinear one compiled only when
 the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
-simulations), the run is large and that entry's cache is already warm, or the run would take
-longer interpreted than the compile costs (a clamped frame of many modes, whose steps
-`simulation.estimated_steps` foresees): a single small run never starts a compile of a
-minute by surprise (`fem-impact compile --nonlinear` compiles both).
+simulations) or the run is large and that entry's cache is already warm: a nonlinear run
+takes a few hundred steps at any mode count (a clamped frame's too, `relinearised`), so a
+single run never starts a compile of a minute by surprise (`fem-impact compile --nonlinear`
+compiles both).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
 kernel's sources, so editing any of them never loads stale machine code. Its index sits
@@ -55,10 +55,6 @@ PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
 # the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
 # §6; rounded up to the minute that sweeps and the convergence study print)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
-# CPU s a step of the interpreted nonlinear loop costs, a + b·modes: transverse-rigid takes
-# 773 ms for 381 steps at 30 modes (benchmarks/kernel_speed.py) and 171 s for 32457 at 300
-# (docs/kernel.md §5)
-INTERPRETED_STEP_SECONDS = (1.6e-3, 1.2e-5)
 _COMPILED = {}
 _ENABLED = []
 
@@ -80,23 +76,14 @@ def enable() -> bool:
     return True
 
 
-def use_compiled(setting, linear: bool, modes: int = 0, expected_steps: float = 0.0) -> bool:
+def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
     """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
-    the environment runs everything interpreted. `expected_steps`: the steps the run is
-    foreseen to take (0: not known)."""
+    the environment runs everything interpreted."""
     if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
         return False
-    if setting is True or linear:
-        return True
-    if _ENABLED or interpreted_seconds(expected_steps, modes) > COMPILE_SECONDS["nonlinear"]:
+    if setting is True or linear or _ENABLED:
         return True
     return modes >= LARGE_RUN_MODES and cache_is_warm("nonlinear")
-
-
-def interpreted_seconds(steps: float, modes: int) -> float:
-    """CPU s the interpreted nonlinear loop needs for `steps` steps of `modes` modes."""
-    a, b = INTERPRETED_STEP_SECONDS
-    return steps * (a + b * modes)
 
 
 def source_stamp() -> str:

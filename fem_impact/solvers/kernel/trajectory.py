@@ -26,10 +26,15 @@ END_REASONS = {1: "contact", 2: "separated for good", 3: "time limit",
 
 
 class KernelTrajectory:
-    def __init__(self, form, output, rtol, compiled=False):
+    """`step_forms`, `starts`: for a run whose steps each have their own modal form
+    (`relinearised`): step j's form (a callable of j) and the physical states [x, ẋ] at every
+    step start and at the end (steps + 1, 2n); otherwise every step is in `form`'s modes."""
+
+    def __init__(self, form, output, rtol, compiled=False, step_forms=None, starts=None):
         (self.steps, self.record, events, code, t_end, self.eta_end, self.vel_end,
          self.damping_end, self.viscous_end, self.memory_end) = output
         self.form, self.rtol, self.compiled = form, rtol, compiled
+        self._step_forms, self._starts = step_forms, starts
         self.end_reason = END_REASONS[int(code)]
         self.t_end = float(t_end)
         self._events = events
@@ -43,23 +48,33 @@ class KernelTrajectory:
     def _step_at(self, t):
         return int(np.clip(np.searchsorted(self.record.t0, t, side="right") - 1, 0, self.steps - 1))
 
-    def modal_state(self, t):
-        """(η, η̇) at time t (s) within the run."""
+    def _form_of(self, j):
+        return self.form if self._step_forms is None else self._step_forms(j)
+
+    def _start(self, j):
+        """Physical [x, ẋ] at the start of step j (j = steps: the end)."""
+        if self._starts is not None:
+            return self._starts[j]
         R, F = self.record, self.form
+        eta, vel = (R.eta[j], R.vel[j]) if j < self.steps else (self.eta_end, self.vel_end)
+        return np.concatenate([to_physical(F, eta), to_physical(F, vel)])
+
+    def physical_state(self, t):
+        """[x, ẋ] at time t (s) within the run."""
+        R = self.record
         if t >= self.t_end or self.steps == 0:
-            return self.eta_end, self.vel_end
+            return self._start(self.steps)
         j = self._step_at(t)
         tau = t - R.t0[j]
         if tau <= 0.0:
-            return R.eta[j], R.vel[j]
+            return self._start(j)
+        F = self._form_of(j)
         if not R.active[j].any() and F.linear:
-            return flight.state_after(F.w, F.z, F.g_modal, F.gravity_on, R.eta[j], R.vel[j], tau)
-        return col.dense(F, R.h[j], R.eta[j], R.vel[j], col.forcing(F, R.rest[j], R.u[j]),
-                         tau / R.h[j])
-
-    def _physical(self, eta, vel, dissipated=0.0):
-        F = self.form
-        return np.concatenate([to_physical(F, eta), to_physical(F, vel), [dissipated]])
+            eta, vel = flight.state_after(F.w, F.z, F.g_modal, F.gravity_on, R.eta[j], R.vel[j], tau)
+        else:
+            eta, vel = col.dense(F, R.h[j], R.eta[j], R.vel[j], col.forcing(F, R.rest[j], R.u[j]),
+                                 tau / R.h[j])
+        return np.concatenate([to_physical(F, eta), to_physical(F, vel)])
 
     def _damping_at(self, t):
         """Energy taken by modal damping up to t: exact at step ends, linear inside (J)."""
@@ -83,11 +98,14 @@ class KernelTrajectory:
     def state_array(self):
         """`states` as one array (states, 2n + 1)."""
         R, F = self.record, self.form
-        eta = np.vstack([R.eta, self.eta_end[None]])
-        vel = np.vstack([R.vel, self.vel_end[None]])
-        out = np.empty((eta.shape[0], 2 * F.n + 1))
-        out[:, :F.n] = to_physical(F, eta.T).T
-        out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
+        out = np.empty((self.steps + 1, 2 * F.n + 1))
+        if self._starts is not None:
+            out[:, :2 * F.n] = self._starts
+        else:
+            eta = np.vstack([R.eta, self.eta_end[None]])
+            vel = np.vstack([R.vel, self.vel_end[None]])
+            out[:, :F.n] = to_physical(F, eta.T).T
+            out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
         out[:, -1] = np.append(R.damping, self.damping_end)
         return out
 
@@ -96,15 +114,14 @@ class KernelTrajectory:
         R, out = self.record, []
         for t, k, d in self._events:
             j = int(np.searchsorted(R.t0, t, side="left"))
-            inside = j < self.steps and R.t0[j] == t
-            state = (R.eta[j], R.vel[j], R.damping[j]) if inside else \
-                (self.eta_end, self.vel_end, self.damping_end)
-            out.append((float(t), int(k), int(d), self._physical(*state)))
+            if not (j < self.steps and R.t0[j] == t):
+                j = self.steps
+            out.append((float(t), int(k), int(d), self.state_array[j].copy()))
         return out
 
     def sample(self, t):
         t = np.atleast_1d(np.asarray(t, float))
-        return np.array([self._physical(*self.modal_state(ti), self._damping_at(ti)) for ti in t])
+        return np.array([np.append(self.physical_state(ti), self._damping_at(ti)) for ti in t])
 
     @property
     def segments(self):

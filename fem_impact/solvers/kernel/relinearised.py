@@ -1,0 +1,103 @@
+"""Clamped frames: the split of the inertia re-linearised at every step (docs/kernel.md §5).
+
+A clamped frame's modes nearly contain the rigid rotation, so M(x) moves the frequency of
+the highest coupled mode of the split at t = 0 by O(1) during the impact: steps of that
+split would have to resolve that mode (~7/ω_c, ω_c growing like n²). Here each step is
+split near its own middle instead, at x_split = x_n + ½ h ẋ_n for the proposed length h:
+the modal form is rebuilt there (`split_form`: modes of (K, M(x_split))), the state
+carried over in physical coordinates, and the step taken by the nonlinear loop itself
+(`driver.run_kernel` for one step, so the collocation, error estimates, step control and
+event location are the loop's own). Within a step M(x) − M(x_split) is small against
+M(x_split), so the rest forcing is smooth and the steps no longer follow ω_c.
+
+Each step pays a dense eigen-solve of the coupled block (O(n³): 0.8 ms at 30 modes, 21 ms
+at 300). A step's own form is not kept: `StepForms` rebuilds it from its split
+configuration when a state inside the step is asked for (histories, VTK frames).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import OrderedDict
+
+import numpy as np
+
+from fem_impact.solvers.kernel import control as ctl
+from fem_impact.solvers.kernel.driver import nonlinear_arguments
+from fem_impact.solvers.kernel.form import build_form, to_modal, to_physical
+from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, row_layout
+
+FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are read in time order)
+
+
+def split_form(system, x, speed, duration):
+    """The modal form of `system` split at the reduced configuration x (m, rad): modes of
+    (K, M(x)), contact gradients and gravity there; `speed` (m/s), `duration` (s) as
+    `build_form`."""
+    q = system.q_base.copy()
+    q[system.free] = x
+    return build_form(dataclasses.replace(system, q_base=q), speed, duration)
+
+
+class StepForms:
+    """Step j's form of a re-linearised run, rebuilt from its split configuration."""
+
+    def __init__(self, system, speed, duration, splits):
+        self.system, self.speed, self.duration, self.splits = system, speed, duration, splits
+        self._kept = OrderedDict()
+
+    def __call__(self, j):
+        if j not in self._kept:
+            self._kept[j] = split_form(self.system, self.splits[j], self.speed, self.duration)
+            if len(self._kept) > FORMS_KEPT:
+                self._kept.popitem(last=False)
+        return self._kept[j]
+
+
+def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compiled=False):
+    """Integrate a clamped-frame scene from its initial state and the contacts `active` at
+    t = 0 (as `kernel.run`), every step split at its own middle; `entry` is
+    `driver.run_kernel`, compiled or not. Returns its `KernelTrajectory`."""
+    from fem_impact.solvers.kernel import _record
+    from fem_impact.solvers.kernel.trajectory import KernelTrajectory
+    L, nf, K = system.layout, system.nfree, form.beta.shape[0]
+    y0 = system.initial_state()
+    x, xd = y0[:nf].copy(), y0[nf:2 * nf].copy()
+    active, ever, memory, u0 = active.copy(), bool(active.any()), form.memory0.copy(), np.zeros(K)
+    t, h, damping, viscous, code = 0.0, 0.0, 0.0, 0.0, ctl.END_STEPS
+    rows, rests, splits, starts, events = [], [], [], [], []
+    c_u = row_layout(form.n, K, form.memory0.shape[1])[2]
+    while len(rows) < max_steps and code == ctl.END_STEPS:
+        if t >= t_end:
+            code = ctl.END_TIME
+            break
+        split = x + 0.5 * (h or ctl.FIRST_STEP * form.duration) * xd
+        F = split_form(system, split, form.speed, form.duration)
+        S, row, rest, found, ne, code, dt, eta1, vel1, d, v, memory, h = entry(
+            *nonlinear_arguments(F._replace(memory0=memory), L), to_modal(F, x), to_modal(F, xd), u0,
+            active, ever, t_end - t, rtol, 1, h)
+        if S:
+            row = row[0].copy()
+            row[ROW_T0] += t
+            row[ROW_DAMPING] += damping
+            row[ROW_VISCOUS] += viscous
+            rows.append(row)
+            rests.append(rest[0])
+            splits.append(split)
+            starts.append(np.concatenate([x, xd]))
+            u0 = row[c_u + 3:c_u + 4 * K:4].copy()          # node 3 of each contact's force
+        for te, k, direction in found[:ne]:
+            events.append((t + te, k, direction))
+            active[int(k)], u0[int(k)] = direction > 0, 0.0
+            ever = True
+        t, damping, viscous = t + dt, damping + d, viscous + v
+        x, xd = to_physical(F, eta1), to_physical(F, vel1)
+    steps = len(rows)
+    rows = np.array(rows).reshape(steps, -1)
+    record = _record(form, steps, rows, np.array(rests).reshape(steps, 4, form.n),
+                     np.array(events).reshape(-1, 3), len(events))
+    end = np.concatenate([x, xd])
+    output = record + (code, t, to_modal(form, x), to_modal(form, xd), damping, viscous, memory)
+    return KernelTrajectory(form, output, rtol, compiled,
+                            step_forms=StepForms(system, form.speed, form.duration, np.array(splits)),
+                            starts=np.array(starts + [end]))

@@ -1,0 +1,38 @@
+"""The clamped pendulum frame (docs/kernel.md §5): every step split at its own
+configuration, so the steps do not follow the frame's coupled mode, and e stays exact."""
+
+import sys
+from pathlib import Path
+
+import pytest
+
+import fem_impact
+
+pytestmark = pytest.mark.validation
+ROOT = Path(__file__).resolve().parents[2]
+SCENE = "transverse-rigid"
+
+
+@pytest.mark.timeout(120)
+def test_clamped_frame_is_exact_and_its_steps_do_not_follow_the_frame_mode():
+    """10 and 40 cantilever modes (ω_c 1.2e6 → 2.0e7 rad/s, 16×), default rtol 1e-6: e
+    within 1e-8 of DOP853 at rtol 1e-10 (the documented accuracy of e at the default,
+    docs/kernel.md §3; the reference's own error is ~1e-11; measured 8.0e-10 and 1.5e-9),
+    and the steps less than double (measured 120 → 151, the flight to separation for good
+    included), where steps that resolve the coupled mode (h ≤ 6.7/ω_c, the kernel before)
+    would take 16× more. The energy balance closes to 1e-7 of the energy that moves (rtol
+    1e-6; measured 8e-10 and 2.6e-8)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from clamped_frame import frame_figures
+    steps, frames = [], []
+    for modes in (10, 40):
+        count = [f"bodies.beam.modes.count={modes}"]
+        run = fem_impact.simulate(fem_impact.load_scene(SCENE, count + ["solver.jit=false"]))
+        ref = fem_impact.simulate(fem_impact.load_scene(SCENE, count + [
+            'solver.method="DOP853"', "solver.rtol=1e-10"]))
+        assert run.e == pytest.approx(ref.e, abs=1e-8)
+        assert run.energy_error < 1e-7
+        steps.append(run.solver["steps"])
+        frames.append(frame_figures(modes)[0])
+    assert frames[1] > 10 * frames[0]
+    assert steps[1] < 2.0 * steps[0]

@@ -59,7 +59,9 @@ def header(args) -> dict:
            "cpus": os.cpu_count(), "load_average": list(os.getloadavg()),
            "python": platform.python_version(), "numba": jit.numba_available(),
            "default_call": "interpreted (--interpreted)" if args.interpreted else
-           "solver.jit=\"auto\" (compiled linear core)" if jit.numba_available() else
+           ("solver.jit=\"auto\" (compiled linear core; nonlinear loop "
+            + ("cached: compiled too)" if jit.cache_is_warm("nonlinear") else "not cached: interpreted)"))
+           if jit.numba_available() else
            "interpreted (numba not installed)",
            "blas": f"{blas}, pinned to 1 thread with threadpoolctl while timing", "exudyn": exudyn,
            "repeats": args.repeats, "quick": args.quick}
@@ -92,7 +94,7 @@ def process_costs(args, repeats) -> dict:
     """Cold compile, warm load and whole process, each the CPU of a fresh child process."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
-    # solver.jit=true: "auto" runs a small nonlinear scene interpreted, which compiles nothing
+    # solver.jit=true: "auto" runs a nonlinear scene interpreted while its loop is not cached
     run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate("
                      "fem_impact.load_scene('transverse-free', ['solver.jit=true']))"]
     # the load alone, measured inside the child after an interpreted run has imported the

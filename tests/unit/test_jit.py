@@ -5,21 +5,20 @@ import pytest
 from fem_impact.solvers.kernel import driver, jit, linear
 
 
-def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked(monkeypatch):
+def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked_or_cached(monkeypatch):
     monkeypatch.setattr(jit, "_ENABLED", [])
     monkeypatch.setattr(jit, "numba_available", lambda: True)
     monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": True)
-    assert jit.use_compiled("auto", True, 30)                      # the compiled core: always
-    assert not jit.use_compiled("auto", False, 30)
-    assert jit.use_compiled("auto", False, jit.LARGE_RUN_MODES)
+    assert jit.use_compiled("auto", True)                      # the compiled core: always
+    assert jit.use_compiled("auto", False)                     # a cached nonlinear loop: loaded
     monkeypatch.setattr(jit, "cache_is_warm", lambda kind="linear": False)
-    assert not jit.use_compiled("auto", False, 10 * jit.LARGE_RUN_MODES)   # no surprise compile of minutes
-    assert jit.use_compiled("auto", True, 30)
+    assert not jit.use_compiled("auto", False)                 # no surprise compile of a minute
+    assert jit.use_compiled("auto", True)
     monkeypatch.setattr(jit, "_ENABLED", [True])
-    assert jit.use_compiled("auto", False, 30)
-    assert jit.use_compiled(True, False, 30) and not jit.use_compiled(False, True, 10_000)
+    assert jit.use_compiled("auto", False)
+    assert jit.use_compiled(True, False) and not jit.use_compiled(False, True)
     monkeypatch.setattr(jit, "numba_available", lambda: False)
-    assert not jit.use_compiled(True, True, 30) and not jit.use_compiled("auto", True, 30)
+    assert not jit.use_compiled(True, True) and not jit.use_compiled("auto", True)
 
 
 def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch):

@@ -24,7 +24,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     from fem_impact.solvers.kernel import jit as jitting
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
-    compiled = jitting.use_compiled(jit, form.linear, form.n)
+    compiled = jitting.use_compiled(jit, form.linear)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])

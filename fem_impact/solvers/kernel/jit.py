@@ -17,10 +17,10 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
 compiling it on first use with one line on stderr, and a nonlinear one compiled only when
 the process asked for it (`enable()`: sweeps, reports and benchmarks, which run many
-simulations) or the run is large and that entry's cache is already warm: a nonlinear run
-takes a few hundred steps at any mode count (a clamped frame's too, `relinearised`), so a
-single run never starts a compile of a minute by surprise (`fem-impact compile --nonlinear`
-compiles both).
+simulations) or that entry is already in the cache (loading it costs a fresh process no
+more than its first interpreted run): a nonlinear run takes a few hundred steps at any
+mode count (a clamped frame's too, `relinearised`), so a single run never starts a
+compile of a minute by surprise (`fem-impact compile --nonlinear` compiles both).
 
 The cache lives under the user's cache directory, in a folder named by a hash of the
 kernel's sources, so editing any of them never loads stale machine code. Its index sits
@@ -45,7 +45,6 @@ MODULES = ("fem_impact.model.equations", "fem_impact.contact.hertz", "fem_impact
            "fem_impact.solvers.kernel.control", "fem_impact.solvers.kernel.collocation", "fem_impact.solvers.kernel.flight",
            "fem_impact.solvers.kernel.record", "fem_impact.solvers.kernel.events", "fem_impact.solvers.kernel.linear",
            "fem_impact.solvers.kernel.driver")
-LARGE_RUN_MODES = 150          # "auto" runs a nonlinear scene compiled from this many modes on
 ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
 # compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
@@ -76,14 +75,14 @@ def enable() -> bool:
     return True
 
 
-def use_compiled(setting, linear: bool, modes: int = 0) -> bool:
+def use_compiled(setting, linear: bool) -> bool:
     """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
     the environment runs everything interpreted."""
     if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
         return False
     if setting is True or linear or _ENABLED:
         return True
-    return modes >= LARGE_RUN_MODES and cache_is_warm("nonlinear")
+    return cache_is_warm("nonlinear")
 
 
 def source_stamp() -> str:

@@ -10,8 +10,9 @@
 
 Conditions (printed too): the convergence study with the default kernel (the compiled
 core; it is no timing), the cost figure with the default (solver.jit = "auto": the linear
-axial-free compiled from a warm cache, the nonlinear transverse-free interpreted), BLAS
-pinned to one thread, CPU time by time.process_time, best of five repeats.
+axial-free compiled from a warm cache, the nonlinear transverse-free compiled if its loop
+is cached, else interpreted: the output says which), BLAS pinned to one thread, CPU time by
+time.process_time, best of five repeats.
 """
 
 from __future__ import annotations
@@ -24,9 +25,16 @@ from fem_impact.compare.convergence import cost
 from fem_impact.compare.convergence.study import convergence_study
 from fem_impact.compare.report import figures
 from fem_impact.simulation import warm_up
+from fem_impact.solvers.kernel import jit
 
 OUT = Path("docs/figures")
-KERNEL = {"axial-free": "compiled core", "transverse-free": "interpreted"}     # what "auto" runs
+
+def kernel(scene) -> str:
+    """What "auto" runs for `scene` here (jit.use_compiled)."""
+    if scene.startswith("axial"):
+        return "compiled core"
+    return "compiled loop, cached" if jit.use_compiled("auto", False) else "interpreted"
+
 REPEATS = 5           # best of: a shared machine's load inflates single CPU times
 
 
@@ -40,7 +48,7 @@ def convergence(out: Path) -> list:
 def accuracy_cost(out: Path) -> dict:
     with cost.pinned_blas():
         warm_up()                    # the compiled core compiled or loaded before timing
-        fronts = {scene: {f"{method} ({KERNEL[scene]})" if method == cost.MODAL else method: rows
+        fronts = {scene: {f"{method} ({kernel(scene)})" if method == cost.MODAL else method: rows
                           for (method, _), rows in cost.pareto(scene, (30,), (1e-4, 1e-6, 1e-8),
                                                                repeats=REPEATS).items()}
                   for scene in ("axial-free", "transverse-free")}
@@ -60,7 +68,7 @@ def main(which=("convergence", "cost")) -> int:
     if "cost" in which:
         load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
         print("|e − e_ref| and CPU time per run, 30 modes, the default solver.jit = \"auto\" (the "
-              "linear axial-free compiled, cache warm; the nonlinear transverse-free interpreted), "
+              f"linear axial-free compiled, cache warm; the nonlinear transverse-free {kernel('transverse-free')}), "
               f"BLAS on one thread, best of {REPEATS}; {os.cpu_count()} cores, load "
               f"average {load} (1, 5, 15 min) at the start:")
         for scene, methods in accuracy_cost(OUT / "cost.png").items():

@@ -36,3 +36,26 @@ def test_clamped_frame_is_exact_and_its_steps_do_not_follow_the_frame_mode():
         frames.append(frame_figures(modes)[0])
     assert frames[1] > 10 * frames[0]
     assert steps[1] < 2.0 * steps[0]
+
+
+@pytest.mark.timeout(120)
+def test_damped_clamped_frame_matches_dop853():
+    """Modal damping ζ = 0.001 on the cantilever modes: each step's form carries its own
+    damping (diagonal and off-diagonal parts, docs/kernel.md §5); e within 1e-8 of DOP853
+    at rtol 1e-10 (measured 5.6e-10) and the ledger's modal damping closes the balance."""
+    damped = ["bodies.beam.modes.damping_ratio=0.001"]
+    run = fem_impact.simulate(fem_impact.load_scene(SCENE, damped + ["solver.jit=false"]))
+    ref = fem_impact.simulate(fem_impact.load_scene(SCENE, damped + [
+        'solver.method="DOP853"', "solver.rtol=1e-10"]))
+    assert run.e == pytest.approx(ref.e, abs=1e-8)
+    assert run.energy["dissipated"] > 0.0 and run.energy_error < 1e-7
+
+
+def test_an_overdamped_coupled_mode_is_refused_naming_the_damping():
+    """ζ = 0.02 makes the clamped frame's coupled mode overdamped (ζ = 3.4): refused with
+    the field and the ways out, not a non-finite state or a LinAlgError (as before)."""
+    from fem_impact import SceneError
+    with pytest.raises(SceneError, match="overdamped") as info:
+        fem_impact.simulate(fem_impact.load_scene(SCENE, ["bodies.beam.modes.damping_ratio=0.02"]))
+    assert info.value.field == "bodies.beam.modes.damping_ratio"
+    assert "DOP853" in str(info.value)

@@ -25,6 +25,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
     compiled = jitting.use_compiled(jit, form.linear)
+    refuse_overdamped(system, form)
     y0 = system.initial_state()
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])
@@ -50,6 +51,23 @@ def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):
         if compiled else entry(*linear_arguments(F), eta, vel, active, t_end, rtol, max_steps)
     rest = np.broadcast_to(F.g_modal, (out[0], 4, F.n))     # a linear scene's rest forcing is gravity
     return _record(F, out[0], out[1], rest, out[2], out[3]) + tuple(out[4:])
+
+
+def refuse_overdamped(system, form):
+    """Refuse a form with an overdamped mode (ζ ≥ 1): the exact oscillators propagate
+    0 ≤ ζ < 1 only. Modal damping of a clamped frame's modes does that to the coupled mode
+    (the rigid rotation the modes carry, with little inertia of its own: docs/kernel.md §5)."""
+    from fem_impact.errors import SceneError
+    if not form.z.size or form.z.max() < 1.0:
+        return
+    damped = [(name, key) for name, body in system.scene.bodies.items()
+              for key in ("modes", "axial_modes") if getattr(getattr(body, key, None), "damping_ratio", 0.0) > 0.0]
+    name, key = damped[0] if damped else (next(iter(system.scene.bodies)), "modes")
+    raise SceneError(f"bodies.{name}.{key}.damping_ratio",
+                     f"with this modal damping the scene's mode of {form.w[form.z.argmax()]:.3g} rad/s is "
+                     f"overdamped (ζ = {form.z.max():.3g}; a clamped frame's coupled mode has little inertia "
+                     "of its own), which the modal kernel does not propagate (0 ≤ ζ < 1); use a smaller "
+                     "damping ratio, the free attachment's modes, or solver.method = \"DOP853\"")
 
 
 def nonlinear_entry(compiled):

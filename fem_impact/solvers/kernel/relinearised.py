@@ -25,7 +25,7 @@ import numpy as np
 from fem_impact.solvers.kernel import control as ctl
 from fem_impact.solvers.kernel.driver import nonlinear_arguments
 from fem_impact.solvers.kernel.form import build_form, to_modal, to_physical
-from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, row_layout
+from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, row_layout, row_width
 
 FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are read in time order)
 
@@ -58,7 +58,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
     """Integrate a clamped-frame scene from its initial state and the contacts `active` at
     t = 0 (as `kernel.run`), every step split at its own middle; `entry` is
     `driver.run_kernel`, compiled or not. Returns its `KernelTrajectory`."""
-    from fem_impact.solvers.kernel import _record
+    from fem_impact.solvers.kernel import _record, refuse_overdamped
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
     L, nf, K = system.layout, system.nfree, form.beta.shape[0]
     y0 = system.initial_state()
@@ -73,6 +73,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
             break
         split = x + 0.5 * (h or ctl.FIRST_STEP * form.duration) * xd
         F = split_form(system, split, form.speed, form.duration)
+        refuse_overdamped(system, F)
         S, row, rest, found, ne, code, dt, eta1, vel1, d, v, memory, h = entry(
             *nonlinear_arguments(F._replace(memory0=memory), L), to_modal(F, x), to_modal(F, xd), u0,
             active, ever, t_end - t, rtol, 1, h)
@@ -93,7 +94,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
         t, damping, viscous = t + dt, damping + d, viscous + v
         x, xd = to_physical(F, eta1), to_physical(F, vel1)
     steps = len(rows)
-    rows = np.array(rows).reshape(steps, -1)
+    rows = np.array(rows).reshape(steps, row_width(form.n, K, form.memory0.shape[1]))
     record = _record(form, steps, rows, np.array(rests).reshape(steps, 4, form.n),
                      np.array(events).reshape(-1, 3), len(events))
     end = np.concatenate([x, xd])

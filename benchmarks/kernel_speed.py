@@ -191,7 +191,7 @@ def per_call(scene, args, data) -> dict:
     calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
     calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     if not scene.startswith("axial") and jit.numba_available() and not args.interpreted:
-        # the nonlinear loop compiled (what "auto" runs only after jit.enable())
+        # the nonlinear loop compiled (what "auto" runs after jit.enable() or once it is cached)
         calls["compiled (solver.jit=true)"] = fem_call(scene, ["solver.jit=true"])
     calls["DOP853 rtol 1e-9"] = fem_call(scene, cost.method_settings("DOP853", 1e-9))
     if scene.startswith("axial"):

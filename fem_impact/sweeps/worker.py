@@ -6,7 +6,8 @@ so no TOML is read or parsed per point. BLAS runs on one thread for the batch: s
 multi-threaded BLAS processes on few cores run many times slower than one thread each.
 A sweep of many points runs the modal kernel compiled (`kernel.jit.enable` in each worker;
 the parent compiles it, or loads it from the disk cache, before the workers start); a small
-one runs it interpreted, like `fem-impact run` (same results bit for bit).
+one runs it as `fem-impact run` does ("auto": compiled once cached, same results bit for
+bit).
 """
 
 from __future__ import annotations

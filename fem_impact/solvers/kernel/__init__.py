@@ -61,14 +61,18 @@ def refuse_overdamped(system, form):
     from fem_impact.errors import SceneError
     if not form.z.size or form.z.max() < 1.0:
         return
-    damped = [(name, key) for name, body in system.scene.bodies.items()
-              for key in ("modes", "axial_modes") if getattr(getattr(body, key, None), "damping_ratio", 0.0) > 0.0]
-    name, key = damped[0] if damped else (next(iter(system.scene.bodies)), "modes")
+    damped = [(name, key, spec.damping_ratio) for name, body in system.scene.bodies.items()
+              for key in ("modes", "axial_modes")
+              if (spec := getattr(body, key, None)) is not None and spec.damping_ratio > 0.0]
+    name, key, ratio = damped[0] if damped else (next(iter(system.scene.bodies)), "modes", 0.0)
+    z = float(form.z.max())
+    smaller = f"below about {ratio / z:.2g} (ζ scales with it)" if len(damped) == 1 else "smaller"
     raise SceneError(f"bodies.{name}.{key}.damping_ratio",
-                     f"with this modal damping the scene's mode of {form.w[form.z.argmax()]:.3g} rad/s is "
-                     f"overdamped (ζ = {form.z.max():.3g}; a clamped frame's coupled mode has little inertia "
-                     "of its own), which the modal kernel does not propagate (0 ≤ ζ < 1); use a smaller "
-                     "damping ratio, the free attachment's modes, or solver.method = \"DOP853\"")
+                     f"with this modal damping the form's mode of {form.w[form.z.argmax()]:.3g} rad/s (a "
+                     f"clamped frame's coupled mode: the rigid rotation its modes carry, with little "
+                     f"inertia of its own) is overdamped, ζ = {z:.3g}, which the modal kernel does not "
+                     f"propagate (0 ≤ ζ < 1); use a damping ratio {smaller}, the free attachment's modes "
+                     '(e.g. family = "beam-pinned-free", as transverse-free), or solver.method = "DOP853"')
 
 
 def nonlinear_entry(compiled):

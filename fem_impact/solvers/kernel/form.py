@@ -175,8 +175,9 @@ STRONG_COUPLING = 1e-2      # scaled reference inertia beside the modes below wh
 def coupled_period(system, w_r):
     """1/ω_c (s) of the highest diagonalised mode when a turning body's frame is clamped
     (its reference inertia left beside the modes, `reference_inertia_margins`, is below
-    STRONG_COUPLING): then M(q) changes that mode's frequency by O(1) and steps must
-    resolve it. Infinite otherwise (and for linear scenes, where M is constant)."""
+    STRONG_COUPLING): then M(q) changes that mode's frequency by O(1), so the kernel splits
+    each step at its own configuration (`relinearised`). Infinite otherwise (and for linear
+    scenes, where M is constant)."""
     from fem_impact.model.system import reference_inertia_margins
     if is_linear(system) or not w_r.size:
         return np.inf

@@ -10,8 +10,8 @@ carried over in physical coordinates, and the step taken by the nonlinear loop i
 event location are the loop's own). Within a step M(x) − M(x_split) is small against
 M(x_split), so the rest forcing is smooth and the steps no longer follow ω_c.
 
-Each step pays a dense eigen-solve of the coupled block (O(n³): 0.8 ms at 30 modes, 21 ms
-at 300). A step's own form is not kept: `StepForms` rebuilds it from its split
+Each step pays the form's rebuild (0.35 ms at 30 modes, 17–20 ms at 300, most of it the
+dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms` rebuilds it from its split
 configuration when a state inside the step is asked for (histories, VTK frames).
 """
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import argparse
 
-from compare.convergence.cost import alternating, pinned_blas
+from fem_impact.compare.convergence.cost import alternating, pinned_blas
 
 import fem_impact
 from fem_impact import simulation as sim
@@ -41,7 +41,8 @@ def stages(scene):
     traj = sim._integrate(system, form, solver, initially, t_end, speed, duration)
 
     def checks():
-        sim.check_cost(sim.cost_floor(system), solver, duration, floor=True)
+        if solver.method != sim.MODAL_METHOD:             # as simulate_system
+            sim.check_cost(sim.cost_floor(system), solver, duration, floor=True)
         sim.check_cost(form, solver, duration)
         sim.initial_contacts(system)
 

@@ -160,6 +160,16 @@ MUTATIONS = (
              "every step of a clamped frame split at t = 0's configuration (no re-linearisation, "
              "no step cap): the frame's coupled mode goes unresolved",
              ("tests/validation/test_clamped_frame.py",)),
+    Mutation("energy loop without gravity", "fem_impact/model/motion.py",
+             "        total = kinetic_energy(L, q, qd) + strain_energy(L, q) + gravity_potential(L, q)",
+             "        total = kinetic_energy(L, q, qd) + strain_energy(L, q)",
+             "a nonlinear scene's energy totals leave out the gravity potential",
+             ("tests/unit/test_state_loops.py",)),
+    Mutation("momentum loop about the frame origins", "fem_impact/model/motion.py",
+             "            h += bh + qb[0] * by - qb[1] * bx",
+             "            h += bh",
+             "the angular momentum summed about each body's frame origin, not the origin",
+             ("tests/unit/test_state_loops.py",)),
     # ---- contact laws and the time series
     Mutation("Thornton plastic slope +1 %", "fem_impact/contact/thornton.py",
              "    slope = math.pi * p[YIELD_PRESSURE] * p[RADIUS]\n    return p[YIELD_FORCE]",

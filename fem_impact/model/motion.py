@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from fem_impact.model import equations as eq
-from fem_impact.contact.hertz import hertz_force
+from fem_impact.contact import dispatch
+from fem_impact.contact.hertz import hertz_energy, hertz_force
 
 
 def full_state(L, x, xd):
@@ -135,3 +136,71 @@ def gravity_potential(L, q):
             c = eq.rotation(q[o + 2]) @ np.array([L.c0[b] + L.sbar[0, sl] @ qf, L.sbar[1, sl] @ qf])
             total -= L.g @ c
     return total
+
+
+def energy_rows(L, X, XD, with_law, law, law_params, memories, out):
+    """Kinetic + strain + gravity potential + contact energy (J) of every state: row j of
+    the reduced coordinates X and velocities XD, into out[j]. The contact term is the
+    elastic energy held in each contact, Hertz at `L.stiffness`, or with `with_law` that
+    of the laws (`law`, `law_params`, memories (states, K, ·)) plus their plastic work: the
+    terms of `fem_impact.results.rigid_equivalent.energy_balance` without the dissipated
+    ones, in one loop over the states (compiled with the nonlinear loop)."""
+    for j in range(X.shape[0]):
+        q, qd = full_state(L, X[j], XD[j])
+        total = kinetic_energy(L, q, qd) + strain_energy(L, q) + gravity_potential(L, q)
+        for k in range(L.nc):
+            g, _ = contact_geometry(L, k, q)
+            if with_law:
+                total += (dispatch.elastic_energy(law[k], law_params[k], g, memories[j, k])
+                          + dispatch.plastic_work(law[k], law_params[k], memories[j, k]))
+            else:
+                total += hertz_energy(g, L.stiffness[k])
+        out[j] = total
+
+
+def momentum_rows(L, X, XD, out):
+    """Total linear momentum (kg·m/s, x and y) and angular momentum about the origin
+    (kg·m²/s) of every state, row j of X, XD, into out[j, :3]: per body the reference rows
+    of M(q) times q̇ (for a rigid body m Ṙ and I θ̇), plus R × p."""
+    for j in range(X.shape[0]):
+        q, qd = full_state(L, X[j], XD[j])
+        px, py, h = 0.0, 0.0, 0.0
+        for b in range(L.nb):
+            o, n = L.off[b], L.nmod[b]
+            qb, qdb = q[o:o + 3 + n], qd[o:o + 3 + n]
+            if L.flexible[b]:
+                M_rr, M_rf, _ = _body_inertia(L, b, qb, qdb, False)
+                gen = M_rr @ qdb[:3] + M_rf @ qdb[3:]
+                bx, by, bh = gen[0], gen[1], gen[2]
+            else:
+                bx, by, bh = L.mass[b] * qdb[0], L.mass[b] * qdb[1], L.inertia[b] * qdb[2]
+            px += bx
+            py += by
+            h += bh + qb[0] * by - qb[1] * bx
+        out[j, 0], out[j, 1], out[j, 2] = px, py, h
+
+
+def energies_of(L, states, with_law, law, law_params, memories, loop=energy_rows):
+    """`energy_rows` of state rows [x, ẋ, …] (states, ≥ 2n) as an array (J), its arguments in
+    the one layout every call shares (so compiled, `loop`, it has one signature)."""
+    c, n = np.ascontiguousarray, L.free.shape[0]
+    out = np.empty(states.shape[0])
+    loop(L, c(states[:, :n]), c(states[:, n:2 * n]), bool(with_law), c(law, dtype=np.int64),
+         c(law_params, dtype=np.float64), c(memories, dtype=np.float64), out)
+    return out
+
+
+def momenta_of(L, states, loop=momentum_rows):
+    """`momentum_rows` of state rows [x, ẋ, …] as an array (states, 3), as `energies_of`."""
+    c, n = np.ascontiguousarray, L.free.shape[0]
+    out = np.empty((states.shape[0], 3))
+    loop(L, c(states[:, :n]), c(states[:, n:2 * n]), out)
+    return out
+
+
+def state_loops_probe(L, energy_loop, momentum_loop):
+    """Run both loops once on a zero state of L's scene (to compile them)."""
+    nc, n = L.nc, L.free.shape[0]
+    one = np.zeros((1, 2 * n))
+    energies_of(L, one, False, np.zeros(nc), np.zeros((nc, 1)), np.zeros((1, nc, 1)), energy_loop)
+    momenta_of(L, one, momentum_loop)

@@ -6,18 +6,20 @@ coordinates of the kernel's form, η = T⁻¹x, evaluated for all states at once
 
     E = ½ Σ (η̇ⱼ² + ωⱼ² ηⱼ²) − g·η + Σ_k E_contact(γ_k) + dissipated,   γ_k = γ₀ₖ + β_k·η,
 
-the same energy `rigid_equivalent.energy_balance` computes state by state (which nonlinear
-scenes use, and which the tests compare this with).
+the same energy `rigid_equivalent.energy_balance` computes state by state. A nonlinear scene's
+energies and momenta are evaluated on the scene's `Layout` by one loop over the states
+(`fem_impact.model.motion.energy_rows`, `momentum_rows`), compiled and cached with the
+nonlinear kernel when the run's kernel was compiled.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from fem_impact.model import motion
 from fem_impact.model.bodies import FlexibleModel
 from fem_impact.contact.hertz import hertz_energy
-from fem_impact.results.rigid_equivalent import (angular_momentum, body_momenta, energy_balance,
-                                         frame_drift_row, linear_momentum)
+from fem_impact.results.rigid_equivalent import body_momenta, frame_drift_row
 
 
 def modal_rows(form, X):
@@ -28,39 +30,22 @@ def modal_rows(form, X):
     return out
 
 
-class StateMomenta:
-    """`body_momenta` of every state of a run, each evaluated once on first use and shared
-    by the energy balance and the momentum totals (the nonlinear scenes' per-state path)."""
-
-    def __init__(self, system, states):
-        self.system, self.states, self._rows = system, np.asarray(states), {}
-
-    def at(self, j):
-        """`body_momenta` of state j."""
-        if j not in self._rows:
-            self._rows[j] = body_momenta(self.system, *self.system.full(self.states[j]))
-        return self._rows[j]
-
-    @property
-    def rows(self):
-        return [self.at(j) for j in range(len(self.states))]
-
-
-def energy_totals(system, form, states, ledger=None, momenta=None):
+def energy_totals(system, form, states, ledger=None, loop_of=None):
     """Total energy (J) at every state, and the energy that moves at the first (kinetic +
     strain + contact, without the gravity potential's arbitrary origin). `ledger` =
-    (viscous energy, memories) per state, for contact laws other than Hertz; `momenta`:
-    the run's `StateMomenta`, if shared."""
+    (viscous energy, memories) per state, for contact laws other than Hertz; `loop_of`:
+    the run's compiled version of a loop over the states (`KernelTrajectory.compiled_loop`),
+    if its kernel was compiled."""
     states = np.asarray(states)
-    hertz = ledger is None or not form.with_memory and not form.rate_dependent
-    if not form.linear or not hertz:
-        rows = (momenta or StateMomenta(system, states)).rows
-        balances = [energy_balance(system, y, None if hertz else
-                                   (form.law, form.law_params, ledger[1][j], ledger[0][j]), rows[j])
-                    for j, y in enumerate(states)]
-        totals = np.array([b["total"] for b in balances])
-        return totals, abs(totals[0] - balances[0]["gravity_potential"])
     n = system.nfree
+    with_law = ledger is not None and bool(form.with_memory or form.rate_dependent)
+    if not form.linear or with_law:
+        energy_rows, _ = state_loops(system, loop_of)
+        memories = ledger[1] if with_law else np.zeros((len(states), len(system.contacts), 1))
+        totals = energy_rows(states, with_law, form.law, form.law_params, memories)
+        totals += states[:, -1] + (ledger[0] if with_law else 0.0)
+        potential0 = motion.gravity_potential(system.layout, system.full(states[0])[0])
+        return totals, abs(totals[0] - potential0)
     eta, vel = modal_rows(form, states[:, :n]), modal_rows(form, states[:, n:2 * n])
     mechanical = 0.5 * ((vel * vel).sum(axis=1) + ((eta * form.w) ** 2).sum(axis=1))
     potential = -eta @ form.g_modal
@@ -68,6 +53,25 @@ def energy_totals(system, form, states, ledger=None, momenta=None):
     contact = sum(hertz_energy(gamma[:, k], c.stiffness) for k, c in enumerate(system.contacts))
     totals = mechanical + potential + contact + states[:, -1]
     return totals, abs(totals[0] - potential[0])
+
+
+def state_loops(system, loop_of=None):
+    """(energies, momenta) of the states (rows [x, ẋ, …]) of a run of `system`:
+    `fem_impact.model.motion.energy_rows` and `momentum_rows` on its Layout, as `loop_of`
+    makes them (compiled with the nonlinear kernel, `energy_totals`) or as written."""
+    L = system.layout
+    energy, momentum = motion.energy_rows, motion.momentum_rows
+    if loop_of is not None:
+        energy, momentum = loop_of(energy), loop_of(momentum)
+    return (lambda states, *law: motion.energies_of(L, states, *law, loop=energy),
+            lambda states: motion.momenta_of(L, states, loop=momentum))
+
+
+def momentum_totals(system, states, loop_of=None):
+    """(states, 3): total linear momentum (x, y; kg·m/s) and angular momentum about the
+    origin (kg·m²/s) at every state, with the scene's inertia effects (those its equations
+    conserve); `loop_of` as in `energy_totals`."""
+    return state_loops(system, loop_of)[1](np.asarray(states))
 
 
 def frame_drifts(system, states):
@@ -85,16 +89,15 @@ def frame_drifts(system, states):
     return out
 
 
-def linear_momenta(system, states, axes, momenta=None):
-    """Total linear momentum along `axes` at every state (kg·m/s); `momenta` as in
+def linear_momenta(system, states, axes, loop_of=None):
+    """Total linear momentum along `axes` at every state (kg·m/s); `loop_of` as in
     `energy_totals`."""
     states = np.asarray(states)
     n = system.nfree
     if system.constant_mass:
         rows = system.structural("momentum_rows", lambda: _momentum_rows(system))
         return (states[:, n:2 * n] @ rows.T)[:, axes]
-    rows = (momenta or StateMomenta(system, states)).rows
-    return np.array([linear_momentum(system, *system.full(y), momenta=m) for y, m in zip(states, rows)])[:, axes]
+    return momentum_totals(system, states, loop_of)[:, axes]
 
 
 def _momentum_rows(system):
@@ -106,22 +109,15 @@ def _momentum_rows(system):
     return rows
 
 
-def angular_momenta(system, states, momenta=None):
-    """Total angular momentum about the origin at every state (kg·m²/s); `momenta` as in
-    `energy_totals`."""
-    rows = (momenta or StateMomenta(system, states)).rows
-    return np.array([angular_momentum(system, *system.full(y), momenta=m) for y, m in zip(states, rows)])
-
-
 def _holds_rotation(system, i):
     """A held θ with rotational inertia exerts a reaction torque (point masses have none)."""
     model = system.models[i]
     return "theta" in system.held(i) and (isinstance(model, FlexibleModel) or model.inertia > 0)
 
 
-def conservation(system, states, momenta=None):
+def conservation(system, states, loop_of=None):
     """Relative drift of the momenta the scene conserves: no ground, no gravity, and no
-    held coordinate along the component (a hold exerts a reaction); `momenta` as in
+    held coordinate along the component (a hold exerts a reaction); `loop_of` as in
     `energy_totals`."""
     if system.effects["gravity"] or any(c.a.body is None or c.b.body is None for c in system.contacts):
         return {}
@@ -129,14 +125,14 @@ def conservation(system, states, momenta=None):
     out = {}
     states = np.asarray(states)
     q0, _ = system.full(states[0])
-    body_p = [p for p, *_ in (momenta or StateMomenta(system, states)).at(0)]
+    body_p = [p for p, *_ in body_momenta(system, q0, system.full(states[0])[1])]
     p_scale = sum(np.linalg.norm(b) for b in body_p)      # Σ|p_b|: nonzero when anything moves
     axes = [j for j, axis in enumerate(("x", "y")) if not any(axis in h for h in held)]
     if axes:
-        p = linear_momenta(system, states, axes, momenta)
+        p = linear_momenta(system, states, axes, loop_of)
         out["linear_momentum_error"] = float(np.abs(p - p[0]).max() / p_scale)
     if not any(h & {"x", "y"} for h in held) and not any(_holds_rotation(system, i) for i in range(len(held))):
-        h = angular_momenta(system, states, momenta)
+        h = momentum_totals(system, states, loop_of)[:, 2]
         reach = max(np.linalg.norm(system.block(i, q0)[:2]) + getattr(m, "length", 0.0)
                     for i, m in enumerate(system.models))
         h_scale = max(abs(h[0]), p_scale * reach)

@@ -89,14 +89,13 @@ class _Velocities(dict):
     """The bodies' rigid-equivalent velocities at states of the run, by time (s), each
     evaluated once: the contacts and the bodies read the same ones."""
 
-    def __init__(self, system, traj, momenta):
+    def __init__(self, system, traj):
         super().__init__()
-        self.system, self.traj, self.momenta = system, traj, momenta    # momenta: StateMomenta
+        self.system, self.traj = system, traj
 
     def __missing__(self, t):
         y = _state_at(self.traj, t)
-        at = self.momenta.at(0) if y is self.traj.states[0] else body_momenta(self.system, *self.system.full(y))
-        self[t] = rigid_equivalent_velocities(self.system, None, None, at)
+        self[t] = rigid_equivalent_velocities(self.system, *self.system.full(y))
         return self[t]
 
 
@@ -149,8 +148,9 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     y_after = separations[-1][3] if separations else y_end
     # one array, read by every diagnostic
     states = traj.state_array if hasattr(traj, "state_array") else np.asarray(traj.states)
-    momenta = diagnostics.StateMomenta(system, states)     # shared, where per state
-    velocities = _Velocities(system, traj, momenta)
+    # a nonlinear scene's loops over the states: compiled when its kernel was
+    loop_of = None if form.linear or not getattr(traj, "compiled", False) else traj.compiled_loop
+    velocities = _Velocities(system, traj)
     momenta_after = body_momenta(system, *system.full(y_after))      # the velocities and the ledger's
     velocities_after = rigid_equivalent_velocities(system, None, None, momenta_after)
     contacts = {}
@@ -173,7 +173,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
     # gravity potential's arbitrary origin does not scale the error
     ledger = getattr(traj, "ledger", None)
-    energies, scale = diagnostics.energy_totals(system, form, states, ledger, momenta)
+    energies, scale = diagnostics.energy_totals(system, form, states, ledger, loop_of)
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])
@@ -185,7 +185,7 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
         e_reference_velocities=contacts[main]["e_reference_velocities"],
         contacts=contacts, bodies=bodies, energy=final,
         energy_error=energy_error,
-        conservation=diagnostics.conservation(system, states, momenta),
+        conservation=diagnostics.conservation(system, states, loop_of),
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
         modes=modes,

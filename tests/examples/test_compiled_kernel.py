@@ -38,7 +38,8 @@ for scene, overrides in json.loads(sys.argv[1]):
     fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
     out.append([scene, plain.e, fast.e, plain.solver["steps"], fast.solver["steps"],
                 plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
-                bool(fast.trajectory.form.linear)])
+                bool(fast.trajectory.form.linear), plain.energy_error, plain.conservation,
+                fast.conservation])
 print(json.dumps(out))
 """
 COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
@@ -50,12 +51,18 @@ def compare_in_a_child(cases, timeout, linear):
     done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(cases)], capture_output=True,
                           text=True, timeout=timeout, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert done.returncode == 0, done.stderr[-2000:]
-    for scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear in \
-            json.loads(done.stdout):
+    for (scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear,
+         plain_energy, plain_kept, fast_kept) in json.loads(done.stdout):
         assert is_linear == linear and fast_c and not plain_c
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
         assert abs(fast_steps - plain_steps) <= 3, scene
         assert energy < 1e-6
+        # the diagnostics' loops over the states, compiled beside the nonlinear loop: the
+        # same sums over states that agree to ~1e-12, so the drifts (~1e-9) agree to 1e-11
+        assert energy == pytest.approx(plain_energy, abs=1e-11), scene
+        assert fast_kept.keys() == plain_kept.keys(), scene
+        for key, drift in plain_kept.items():
+            assert fast_kept[key] == pytest.approx(drift, abs=1e-11), (scene, key)
 
 
 @pytest.mark.timeout(COMPILE_TIMEOUT + 60)
@@ -68,7 +75,8 @@ def test_compiled_core_matches_the_interpreted_one():
 NONLINEAR_CASES = [("transverse-free", ["bodies.beam.modes.count=6"]),
                    ("transverse-rigid", ["bodies.beam.modes.count=6"]),     # one loop call per step
                    ("axial-rigid", FEW + ["bodies.rod.modes.damping_ratio=0.02"]),
-                   ("free-beam", ["bodies.beam.modes.count=6", "gravity=[0, -9.81]"])]
+                   ("free-beam", ["bodies.beam.modes.count=6", "gravity=[0, -9.81]"]),
+                   ("free-beam", ["bodies.beam.modes.count=6"])]          # momenta conserved
 NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~45 s of CPU
 
 

@@ -34,6 +34,9 @@ def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch
     (folder / "linear.run_linear-kernel.py311.nbi").write_bytes(b"")
     assert jit.cache_is_warm("linear") and not jit.cache_is_warm("nonlinear")
     (folder / "driver.run_kernel-kernel.py311.nbi").write_bytes(b"")
+    assert not jit.cache_is_warm("nonlinear")               # its results' loops are not there yet
+    (folder / "motion.energy_rows-kernel.py311.nbi").write_bytes(b"")
+    (folder / "motion.momentum_rows-kernel.py311.nbi").write_bytes(b"")
     assert jit.cache_is_warm("nonlinear")
 
 

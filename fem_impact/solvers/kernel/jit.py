@@ -32,6 +32,7 @@ same compiled code, and `cache_is_warm` tells the truth about what a run will lo
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib
 import inspect
@@ -47,8 +48,11 @@ MODULES = ("fem_impact.model.equations", "fem_impact.contact.hertz", "fem_impact
            "fem_impact.solvers.kernel.driver")
 ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
-# compiled pieces called from Python (the nonlinear loop run interpreted), cached alike
+# compiled pieces called from Python, cached alike: the per-length basis (for the nonlinear
+# loop run interpreted) and, beside the compiled nonlinear loop, its results' loops over
+# the states (fem_impact.results.diagnostics), which a warm "nonlinear" cache holds too
 PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
+STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.motion", "momentum_rows"))
 # what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
 # cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:
 # the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
@@ -56,6 +60,7 @@ PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 _COMPILED = {}
 _ENABLED = []
+_WARM = set()
 
 
 def numba_available() -> bool:
@@ -85,7 +90,9 @@ def use_compiled(setting, linear: bool) -> bool:
     return cache_is_warm("nonlinear")
 
 
+@functools.lru_cache(maxsize=1)
 def source_stamp() -> str:
+    """A hash of the kernel's sources and numpy's version, read once per process."""
     digest = hashlib.sha256()
     for name in MODULES:
         digest.update(Path(importlib.import_module(name).__file__).read_bytes())
@@ -128,9 +135,27 @@ class _Announced:
               f"{cache_dir()})", file=sys.stderr, flush=True)
         with optimised_once(ENTRIES[self.kind][1]):
             out = self.func(*args)
+        if self.kind == "nonlinear":
+            _compile_state_loops(args)
         self.done = True
         _COMPILED[self.kind] = self.func
         return out
+
+
+def _compile_state_loops(args):
+    """Compile `STATE_LOOPS` right after the nonlinear loop, on a zero state of the scene
+    whose Layout is among `args`: they call the equations the loop has just compiled, so
+    here they cost about 5 s of CPU (in a process of their own, some 16 s)."""
+    from fem_impact.model import motion
+    from fem_impact.model.layout import Layout
+    layout = next(a for a in args if isinstance(a, Layout))
+    motion.state_loops_probe(layout, *(quiet(compiled_function(getattr(importlib.import_module(m), f)))
+                                       for m, f in STATE_LOOPS))
+
+
+def quiet(entry):
+    """`entry` called through `call` (numba's performance hints silenced)."""
+    return lambda *args: call(entry, *args)
 
 
 def _register_jitable():
@@ -186,7 +211,7 @@ def _install_locator():
         @classmethod
         def from_function(cls, py_func, py_file):
             key = (py_func.__module__, py_func.__name__)
-            if key in ENTRIES.values() or key in PIECES:
+            if key in ENTRIES.values() or key in PIECES or key in STATE_LOOPS:
                 return cls(py_file)
             return None
 
@@ -237,11 +262,22 @@ def optimised_once(entry):
 
 def index_name(kind: str) -> str:
     """The glob of numba's index file of an entry in `cache_dir()`."""
-    module, name = ENTRIES[kind]
+    return _index_glob(*ENTRIES[kind])
+
+
+def _index_glob(module, name):
     return f"{module.rsplit('.', 1)[1]}.{name}-kernel.*.nbi"
 
 
 def cache_is_warm(kind: str = "linear") -> bool:
-    """True when this version's compiled entry `kind` is in the disk cache."""
+    """True when this version's compiled entry `kind` is in the disk cache ("nonlinear":
+    with its results' loops over the states, `STATE_LOOPS`). Once true for a folder, it
+    stays so for the process (the folder is named by the sources compiled into it)."""
     folder = cache_dir()
-    return folder.is_dir() and any(folder.glob(index_name(kind)))
+    if (kind, folder) in _WARM:
+        return True
+    globs = [index_name(kind)] + ([_index_glob(*key) for key in STATE_LOOPS] if kind == "nonlinear" else [])
+    warm = folder.is_dir() and all(any(folder.glob(g)) for g in globs)
+    if warm:
+        _WARM.add((kind, folder))
+    return warm

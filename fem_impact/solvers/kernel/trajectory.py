@@ -40,6 +40,14 @@ class KernelTrajectory:
         self._events = events
         self.rhs_evaluations = 0
 
+    def compiled_loop(self, func):
+        """`func`, a loop over the run's states (`jit.STATE_LOOPS`), compiled (cached with
+        the nonlinear loop) when this run's kernel was, else as written."""
+        if not self.compiled:
+            return func
+        from fem_impact.solvers.kernel import jit
+        return jit.quiet(jit.compiled_function(func))
+
     @property
     def t0(self):
         return self.record.t0

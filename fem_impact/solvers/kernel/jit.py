@@ -11,7 +11,9 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
   equations (`fem_impact.model.motion`, numpy-shaped: SciPy's right-hand side runs them
   interpreted) through five levels of the loop: its cold compile takes most of a minute
   of CPU (`COMPILE_SECONDS`; docs/kernel.md §6 says where it goes). While an entry
-  compiles, LLVM optimises its code once, in the entry (`optimised_once`).
+  compiles, LLVM optimises its code once, in the entry (`optimised_once`). Right after
+  it, the results' loops over a run's states (`STATE_LOOPS`: energy totals and momenta
+  on the Layout) compile too, and the cache holds the three together.
 
 `use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,

@@ -23,6 +23,45 @@ import math
 import numpy as np
 
 
+def matmul(a, b):
+    """a @ b of the equations' short vectors and small matrices (1-D or 2-D each). Compiled,
+    it is a plain loop (`vector_dot` … below, chosen by `fem_impact.solvers.kernel.jit`):
+    at these sizes numba's call into BLAS costs several times the product itself."""
+    return a @ b
+
+
+def vector_dot(a, b):
+    total = 0.0
+    for i in range(a.shape[0]):
+        total += a[i] * b[i]
+    return total
+
+
+def matrix_vector(a, b):
+    out = np.zeros(a.shape[0])
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            out[i] += a[i, j] * b[j]
+    return out
+
+
+def vector_matrix(a, b):
+    out = np.zeros(b.shape[1])
+    for i in range(b.shape[0]):
+        for j in range(b.shape[1]):
+            out[j] += a[i] * b[i, j]
+    return out
+
+
+def matrix_matrix(a, b):
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            for j in range(b.shape[1]):
+                out[i, j] += a[i, k] * b[k, j]
+    return out
+
+
 def rotation(theta):
     """A(θ): local-to-global rotation (2, 2). A diverging trial state (θ = ±inf) gives NaN,
     which the integrators reject, instead of math's domain error."""
@@ -51,8 +90,8 @@ def flexible_inertia(q, qd, mass, c0, inertia_origin, sbar, s_x, m_tf, m_diag, g
     co, si = math.cos(theta), math.sin(theta)
     cx, cy = c0, 0.0
     if deformation:
-        cx += sbar[0] @ qf
-        cy += sbar[1] @ qf
+        cx += matmul(sbar[0], qf)
+        cy += matmul(sbar[1], qf)
     M_rr = np.zeros((3, 3))
     M_rf = np.zeros((3, n))
     M_rr[0, 0] = M_rr[1, 1] = mass
@@ -61,20 +100,20 @@ def flexible_inertia(q, qd, mass, c0, inertia_origin, sbar, s_x, m_tf, m_diag, g
     M_rf[0] = co * sbar[0] - si * sbar[1]                  # A S̄
     M_rf[1] = si * sbar[0] + co * sbar[1]
     moment = s_x + m_diag * qf if deformation else s_x
-    M_rr[2, 2] = inertia_origin + ((s_x + moment) @ qf if deformation else 0.0)
-    M_rf[2] = m_tf + gyro @ qf if (coupled and deformation) else m_tf
+    M_rr[2, 2] = inertia_origin + (matmul(s_x + moment, qf) if deformation else 0.0)
+    M_rf[2] = m_tf + matmul(gyro, qf) if (coupled and deformation) else m_tf
     q_v = np.zeros(3 + n)
     if quadratic:
         w = qd[2]
-        sqd0, sqd1 = sbar[0] @ qdf, sbar[1] @ qdf
+        sqd0, sqd1 = matmul(sbar[0], qdf), matmul(sbar[1], qdf)
         fx = w * w * cx + 2.0 * w * sqd1
         fy = w * w * cy - 2.0 * w * sqd0
         q_v[0] = co * fx - si * fy
         q_v[1] = si * fx + co * fy
-        q_v[2] = -2.0 * w * (moment @ qdf)
+        q_v[2] = -2.0 * w * matmul(moment, qdf)
         q_v[3:] = w * w * moment
         if coupled:
-            q_v[3:] -= 2.0 * w * (gyro @ qdf)
+            q_v[3:] -= 2.0 * w * matmul(gyro, qdf)
     return M_rr, M_rf, q_v
 
 
@@ -93,7 +132,7 @@ def flexible_mass_matrix(M_rr, M_rf, m_diag):
 def flexible_kinetic_energy(M_rr, M_rf, m_diag, qd):
     """½ q̇ᵀ M q̇ (J) in O(n)."""
     r, f = qd[:3], qd[3:]
-    return 0.5 * (r @ (M_rr @ r)) + r @ (M_rf @ f) + 0.5 * (m_diag * f) @ f
+    return 0.5 * matmul(r, matmul(M_rr, r)) + matmul(r, matmul(M_rf, f)) + 0.5 * matmul(m_diag * f, f)
 
 
 def flexible_accelerations(M_rr, M_rf, m_diag, Q, ref):
@@ -107,10 +146,10 @@ def flexible_accelerations(M_rr, M_rf, m_diag, Q, ref):
         return out
     m_rf = M_rf[ref]
     X = m_rf / m_diag                       # rows of (M_ff⁻¹ M_fr)ᵀ
-    schur = M_rr[ref][:, ref] - X @ m_rf.T
-    a = np.linalg.solve(schur, Q[ref] - X @ Q[3:])
+    schur = M_rr[ref][:, ref] - matmul(X, m_rf.T)
+    a = np.linalg.solve(schur, Q[ref] - matmul(X, Q[3:]))
     out[:r] = a
-    out[r:] = x_q - X.T @ a
+    out[r:] = x_q - matmul(X.T, a)
     return out
 
 
@@ -125,12 +164,12 @@ def elastic_force(q, qd, k_diag, c_diag, damping):
 def flexible_gravity_force(q, mass, c0, sbar, g):
     """Generalized weight [m g, (A J c)·g, S̄ᵀ Aᵀ g] of a flexible body in uniform g (m/s²)."""
     A = rotation(q[2])
-    cx, cy = c0 + sbar[0] @ q[3:], sbar[1] @ q[3:]
+    cx, cy = c0 + matmul(sbar[0], q[3:]), matmul(sbar[1], q[3:])
     out = np.empty(q.shape[0])
     out[0], out[1] = mass * g[0], mass * g[1]
     jc0, jc1 = A[0, 0] * -cy + A[0, 1] * cx, A[1, 0] * -cy + A[1, 1] * cx
     out[2] = jc0 * g[0] + jc1 * g[1]
-    local = A.T @ g
+    local = matmul(A.T, g)
     out[3:] = sbar[0] * local[0] + sbar[1] * local[1]
     return out
 
@@ -139,15 +178,15 @@ def flexible_point(q, x, shape, y=0.0):
     """Global position of material point (x, y) (m) and its Jacobian (2, 3 + n); shape =
     S(x, y). y = 0 on the mid-line (every point of a 1D body; plane-stress faces are not)."""
     A = rotation(q[2])
-    u = shape @ q[3:]
+    u = matmul(shape, q[3:])
     u[0] += x
     u[1] += y
     jac = np.empty((2, q.shape[0]))
     jac[0, 0], jac[0, 1], jac[1, 0], jac[1, 1] = 1.0, 0.0, 0.0, 1.0
     jac[0, 2] = A[0, 0] * -u[1] + A[0, 1] * u[0]             # A J u
     jac[1, 2] = A[1, 0] * -u[1] + A[1, 1] * u[0]
-    jac[:, 3:] = A @ shape
-    return q[:2] + A @ u, jac
+    jac[:, 3:] = matmul(A, shape)
+    return q[:2] + matmul(A, u), jac
 
 
 def rigid_point(q):
@@ -161,7 +200,7 @@ def contact_normal(normal0, flat, theta_b, theta_b0):
     """Unit normal from A into B: fixed, or turning with body B ("flat")."""
     if not flat:
         return normal0.copy()
-    return rotation(theta_b - theta_b0) @ normal0
+    return matmul(rotation(theta_b - theta_b0), normal0)
 
 
 def indentation(normal, ra, rb):

@@ -54,9 +54,9 @@ def contact_geometry(L, k, q):
     grad = np.zeros(L.nfull)
     a = L.side_body[k, 0]
     if a >= 0:
-        grad[L.off[a]:L.off[a] + ja.shape[1]] += n @ ja
+        grad[L.off[a]:L.off[a] + ja.shape[1]] += eq.matmul(n, ja)
     if b >= 0:
-        grad[L.off[b]:L.off[b] + jb.shape[1]] -= n @ jb
+        grad[L.off[b]:L.off[b] + jb.shape[1]] -= eq.matmul(n, jb)
         if turning:
             grad[L.off[b] + 2] += eq.flat_turning_gradient(n, ra, rb)
     return eq.indentation(n, ra, rb), grad
@@ -70,7 +70,7 @@ def accelerations(L, q, qd, contact_force, from_law, active, gamma, gamma_rate):
     for k in range(L.nc):
         g, grad = contact_geometry(L, k, q)
         gamma[k] = g
-        gamma_rate[k] = grad @ qd
+        gamma_rate[k] = eq.matmul(grad, qd)
         if from_law:
             contact_force[k] = hertz_force(g, L.stiffness[k]) if active[k] else 0.0
         if contact_force[k] != 0.0:

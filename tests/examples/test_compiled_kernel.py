@@ -36,7 +36,8 @@ out = []
 for scene, overrides in json.loads(sys.argv[1]):
     plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
     fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
-    out.append([scene, plain.e, fast.e, plain.solver["steps"], fast.solver["steps"],
+    out.append([scene, plain.e, fast.e, int(plain.trajectory.record.active.any(axis=1).sum()),
+                int(fast.trajectory.record.active.any(axis=1).sum()),
                 plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
                 bool(fast.trajectory.form.linear), plain.energy_error, plain.conservation,
                 fast.conservation])
@@ -55,6 +56,11 @@ def compare_in_a_child(cases, timeout, linear):
          plain_energy, plain_kept, fast_kept) in json.loads(done.stdout):
         assert is_linear == linear and fast_c and not plain_c
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
+        # the steps in contact: the same algorithm takes the same steps there (round-off
+        # moves an acceptance or two). The flight after the last separation is not compared:
+        # its end is the certificate of separation for good, which can read the sign of a
+        # round-off gap (docs/kernel.md §6), and the compiled products sum in another order
+        # than BLAS (damped axial-rigid: 23 flight steps interpreted, 34 compiled, e equal)
         assert abs(fast_steps - plain_steps) <= 3, scene
         assert energy < 1e-6
         # the diagnostics' loops over the states, compiled beside the nonlinear loop: the

@@ -1,5 +1,6 @@
 """Where the compiled kernel is cached, and when "auto" compiles (no compiling here)."""
 
+import numpy as np
 import pytest
 
 from fem_impact.solvers.kernel import driver, jit, linear
@@ -87,3 +88,15 @@ def test_only_the_entry_gets_the_final_optimisation_while_it_compiles():
     finally:
         monkey.undo()
     assert CPUCodeLibrary._optimize_final_module is full
+
+
+@pytest.mark.timeout(30)
+@pytest.mark.parametrize("shapes", [((7,), (7,)), ((3, 7), (7,)), ((7,), (7, 3)), ((2, 7), (7, 3))])
+def test_compiled_products_are_the_products(shapes):
+    """`equations.matmul` runs as `@` from Python; compiled, numba runs the loop `jit` picks
+    by the operands' dimensions. Here those loops, run as Python, against `@` (to round-off:
+    the sums of 7 products of O(1) terms, each rounded)."""
+    rng = np.random.default_rng(16)
+    a, b = (rng.standard_normal(s) for s in shapes)
+    loop = jit._matmul_loop(a, b)
+    assert np.allclose(loop(a, b), a @ b, rtol=0, atol=1e-13)

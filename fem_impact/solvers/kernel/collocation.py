@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from fem_impact.model import motion
+from fem_impact.model.equations import matmul
 from fem_impact.contact import dispatch as laws
 from fem_impact.solvers.kernel.basis import AT_MID, LAG, QUAD_AT_C2, WEIGHTS
 from fem_impact.solvers.kernel.form import to_modal_into, to_physical_into
@@ -104,7 +105,7 @@ def embedded_defect(u, k):
 
 def forcing_into(beta, rest, u, f):
     """Modal forcing node values f (4, modes): the rest minus the contact forces along β."""
-    f[:4] = rest - u.T @ beta
+    f[:4] = rest - matmul(u.T, beta)
 
 
 def forcing(F, rest, u):
@@ -175,7 +176,7 @@ def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_
                               uk, fx, gk, rk, phys, no_contact)
             for k in range(K):
                 gamma[k, i], rate[k, i] = gk[k], rk[k]
-            g_new[(i - 1) * N:i * N] = fx + uk @ beta
+            g_new[(i - 1) * N:i * N] = fx + matmul(uk, beta)
         res[:] = g_new - rest[1:].ravel()
         change = max(np.abs(res).max() / rest_scale,
                      contact_newton(law, law_params, H, HV, u, gamma, rate, active, memory, J,
@@ -211,10 +212,10 @@ def anderson(past_g, past_r, stored, last, g, r):
             dg[j] = g - past_g[i]
             dr[j] = r - past_r[i]
             j += 1
-    A = dr @ dr.T
+    A = matmul(dr, dr.T)
     A += 1e-12 * max(np.trace(A), 1e-300) * np.eye(k)
-    coef = np.linalg.solve(A, dr @ r)
-    return g - coef @ dg
+    coef = np.linalg.solve(A, matmul(dr, r))
+    return g - matmul(coef, dg)
 
 
 def start_guess(u0, rest0, u_guess, rest_guess, active, u, rest):
@@ -248,9 +249,9 @@ def error_norm(beta, rigid, HE, HEV, HER, RE, REV, u, rest, tol_gamma, tol_rate)
     for k in range(u.shape[0]):
         d[k] = embedded_defect(u, k)
     defect = rest[2] - (QUAD_AT_C2[0] * rest[0] + QUAD_AT_C2[1] * rest[1] + QUAD_AT_C2[2] * rest[3])
-    d_gamma = -(HE @ d) + beta @ (RE * defect)
-    d_rate = -(HEV @ d) + beta @ (REV * defect)
-    d_rigid = -(HER @ d) + (beta * rigid) @ (REV * defect)
+    d_gamma = -matmul(HE, d) + matmul(beta, RE * defect)
+    d_rate = -matmul(HEV, d) + matmul(beta, REV * defect)
+    d_rigid = -matmul(HER, d) + matmul(beta * rigid, REV * defect)
     return max(np.abs(d_gamma).max() / tol_gamma, np.abs(d_rate).max() / tol_rate,
                np.abs(d_rigid).max() / tol_rate)
 
@@ -279,8 +280,8 @@ def midpoint_error(law, law_params, w, rigid, beta, RQ, RQV, eta1, vel1, u_mid, 
             defect = defect - (law_force - u_mid[k]) * beta[k]
     d_eta, d_vel = RQ * defect, RQV * defect
     energy = np.abs(vel1 * d_vel + w * w * eta1 * d_eta).sum()
-    return max(np.abs(beta @ d_eta).max() / tol_gamma, np.abs(beta @ d_vel).max() / tol_rate,
-               np.abs((beta * rigid) @ d_vel).max() / tol_rate, energy / tol_energy)
+    return max(np.abs(matmul(beta, d_eta)).max() / tol_gamma, np.abs(matmul(beta, d_vel)).max() / tol_rate,
+               np.abs(matmul(beta * rigid, d_vel)).max() / tol_rate, energy / tol_energy)
 
 
 def dissipated(w, z, damping_off, h, eta0, vel0, f, node_vel, coef, D8, V8, work):

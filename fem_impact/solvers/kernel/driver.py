@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fem_impact.model.equations import matmul
 from fem_impact.solvers.kernel import collocation as col
 from fem_impact.solvers.kernel import control as ctl
 from fem_impact.solvers.kernel import events as ev
@@ -215,8 +216,8 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
         copy_into(rest[3], rest0)
         # the next step's guesses from this step's cubics (as products: the converged
         # values depend on the guess within the solver's tolerance)
-        copy_into(u @ NEXT.T, u_guess)
-        copy_into((rest.T @ NEXT.T).T.copy(), rest_guess)
+        copy_into(matmul(u, NEXT.T), u_guess)
+        copy_into(matmul(rest.T, NEXT.T).T.copy(), rest_guess)
         if k_ev >= 0 and kind == ev.CONTACT:
             events, ne = add_event(events, ne, t, k_ev, direction)
             active[k_ev], ever = direction > 0, True

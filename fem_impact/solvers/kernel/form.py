@@ -19,6 +19,7 @@ from collections import namedtuple
 import numpy as np
 
 from fem_impact.model.bodies import FlexibleModel
+from fem_impact.model.equations import matmul
 
 COUPLING_ZERO = 1e-12        # |M_rf| below this (relative) is round-off: the mode is decoupled
 PROPORTIONAL = 1e-10         # |off-diagonal TᵀCT| below this (relative) counts as modal damping
@@ -204,13 +205,13 @@ def to_modal(F, x):
 def to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, x, eta):
     """η = T⁻¹ x into eta (T: the dense block phi_r on the coordinates r_idx, the scales
     e_scale on e_idx)."""
-    eta[:nr] = phi_r_inv @ x[r_idx]
+    eta[:nr] = matmul(phi_r_inv, x[r_idx])
     eta[nr:] = x[e_idx] / e_scale
 
 
 def to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, eta, x):
     """x = T η into x, for one state (n,)."""
-    x[r_idx] = phi_r @ eta[:nr]
+    x[r_idx] = matmul(phi_r, eta[:nr])
     x[e_idx] = eta[nr:] * e_scale
 
 

@@ -164,6 +164,7 @@ def _register_jitable():
     """Make every kernel function callable from compiled code; `basis.fill`, which from
     Python calls a compiled `fill_slot`, runs as `basis.fill_slot` there."""
     from numba.extending import overload, register_jitable
+    from fem_impact.model import equations
     from fem_impact.solvers.kernel import basis
     for name in MODULES:
         module = importlib.import_module(name)
@@ -171,9 +172,18 @@ def _register_jitable():
             if inspect.isfunction(obj) and obj.__module__ == name and not getattr(obj, "_jit_registered", False):
                 if obj is basis.fill:
                     overload(obj, strict=False)(lambda *args: basis.fill_slot)
+                elif obj is equations.matmul:
+                    overload(obj)(_matmul_loop)
                 else:
                     register_jitable(obj)
                 obj._jit_registered = True
+
+
+def _matmul_loop(a, b):
+    """`equations.matmul` compiled: the loop for the operands' dimensions."""
+    from fem_impact.model import equations as eq
+    return {(1, 1): eq.vector_dot, (2, 1): eq.matrix_vector, (1, 2): eq.vector_matrix,
+            (2, 2): eq.matrix_matrix}[(a.ndim, b.ndim)]
 
 
 def compiled_function(func):

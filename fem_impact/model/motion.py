@@ -118,7 +118,7 @@ def strain_energy(L, q):
     for b in range(L.nb):
         if L.flexible[b]:
             o, n, m = L.off[b], L.nmod[b], L.moff[b]
-            total += 0.5 * (L.k_diag[m:m + n] * q[o + 3:o + 3 + n]) @ q[o + 3:o + 3 + n]
+            total += 0.5 * eq.matmul(L.k_diag[m:m + n] * q[o + 3:o + 3 + n], q[o + 3:o + 3 + n])
     return total
 
 
@@ -129,12 +129,13 @@ def gravity_potential(L, q):
     total = 0.0
     for b in range(L.nb):
         o, n = L.off[b], L.nmod[b]
-        total -= L.mass[b] * (L.g @ q[o:o + 2])
+        total -= L.mass[b] * eq.matmul(L.g, q[o:o + 2])
         if L.flexible[b]:
             sl = slice(L.moff[b], L.moff[b] + n)
             qf = q[o + 3:o + 3 + n]
-            c = eq.rotation(q[o + 2]) @ np.array([L.c0[b] + L.sbar[0, sl] @ qf, L.sbar[1, sl] @ qf])
-            total -= L.g @ c
+            c = eq.matmul(eq.rotation(q[o + 2]), np.array([L.c0[b] + eq.matmul(L.sbar[0, sl], qf),
+                                                        eq.matmul(L.sbar[1, sl], qf)]))
+            total -= eq.matmul(L.g, c)
     return total
 
 
@@ -170,7 +171,7 @@ def momentum_rows(L, X, XD, out):
             qb, qdb = q[o:o + 3 + n], qd[o:o + 3 + n]
             if L.flexible[b]:
                 M_rr, M_rf, _ = _body_inertia(L, b, qb, qdb, False)
-                gen = M_rr @ qdb[:3] + M_rf @ qdb[3:]
+                gen = eq.matmul(M_rr, qdb[:3]) + eq.matmul(M_rf, qdb[3:])
                 bx, by, bh = gen[0], gen[1], gen[2]
             else:
                 bx, by, bh = L.mass[b] * qdb[0], L.mass[b] * qdb[1], L.inertia[b] * qdb[2]

@@ -40,9 +40,9 @@ def energy_totals(system, form, states, ledger=None, loop_of=None):
     n = system.nfree
     with_law = ledger is not None and bool(form.with_memory or form.rate_dependent)
     if not form.linear or with_law:
-        energy_rows, _ = state_loops(system, loop_of)
         memories = ledger[1] if with_law else np.zeros((len(states), len(system.contacts), 1))
-        totals = energy_rows(states, with_law, form.law, form.law_params, memories)
+        totals = motion.energies_of(system.layout, states, with_law, form.law, form.law_params,
+                                    memories, loop=_as_run(motion.energy_rows, loop_of))
         totals += states[:, -1] + (ledger[0] if with_law else 0.0)
         potential0 = motion.gravity_potential(system.layout, system.full(states[0])[0])
         return totals, abs(totals[0] - potential0)
@@ -55,23 +55,17 @@ def energy_totals(system, form, states, ledger=None, loop_of=None):
     return totals, abs(totals[0] - potential[0])
 
 
-def state_loops(system, loop_of=None):
-    """(energies, momenta) of the states (rows [x, ẋ, …]) of a run of `system`:
-    `fem_impact.model.motion.energy_rows` and `momentum_rows` on its Layout, as `loop_of`
-    makes them (compiled with the nonlinear kernel, `energy_totals`) or as written."""
-    L = system.layout
-    energy, momentum = motion.energy_rows, motion.momentum_rows
-    if loop_of is not None:
-        energy, momentum = loop_of(energy), loop_of(momentum)
-    return (lambda states, *law: motion.energies_of(L, states, *law, loop=energy),
-            lambda states: motion.momenta_of(L, states, loop=momentum))
+def _as_run(loop, loop_of):
+    """A loop of `fem_impact.model.motion` over the states, as the run's `loop_of` makes it
+    (compiled with the nonlinear kernel, `energy_totals`) or as written."""
+    return loop if loop_of is None else loop_of(loop)
 
 
 def momentum_totals(system, states, loop_of=None):
     """(states, 3): total linear momentum (x, y; kg·m/s) and angular momentum about the
     origin (kg·m²/s) at every state, with the scene's inertia effects (those its equations
     conserve); `loop_of` as in `energy_totals`."""
-    return state_loops(system, loop_of)[1](np.asarray(states))
+    return motion.momenta_of(system.layout, np.asarray(states), loop=_as_run(motion.momentum_rows, loop_of))
 
 
 def frame_drifts(system, states):

@@ -151,12 +151,13 @@ def _compile_state_loops(args):
     from fem_impact.model import motion
     from fem_impact.model.layout import Layout
     layout = next(a for a in args if isinstance(a, Layout))
-    motion.state_loops_probe(layout, *(quiet(compiled_function(getattr(importlib.import_module(m), f)))
+    motion.state_loops_probe(layout, *(compiled_loop(getattr(importlib.import_module(m), f))
                                        for m, f in STATE_LOOPS))
 
 
-def quiet(entry):
-    """`entry` called through `call` (numba's performance hints silenced)."""
+def compiled_loop(func):
+    """`compiled_function(func)` called through `call` (numba's performance hints silenced)."""
+    entry = compiled_function(func)
     return lambda *args: call(entry, *args)
 
 

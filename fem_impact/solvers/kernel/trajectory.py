@@ -46,7 +46,7 @@ class KernelTrajectory:
         if not self.compiled:
             return func
         from fem_impact.solvers.kernel import jit
-        return jit.quiet(jit.compiled_function(func))
+        return jit.compiled_loop(func)
 
     @property
     def t0(self):

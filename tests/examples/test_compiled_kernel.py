@@ -30,8 +30,25 @@ CASES = [("axial-free", []), ("axial-free", FEW + ["bodies.rod.modes.damping_rat
                          "bodies.striker.youngs_modulus=210e9"]),
          ("axial-free", FEW + ['contacts.impact.law="hunt-crossley"', "contacts.impact.restitution=0.6"])]
 CHILD = """
-import json, sys
+import gc, json, sys
 import fem_impact
+from numba.core.runtime import _nrt_python, rtsys
+_nrt_python.memsys_enable_stats()
+
+
+def unreleased(run):
+    # numba's arrays allocated by two more compiled runs and not released once they are
+    # dropped: the entries' plain reference counts (solvers/kernel/refcounts.py) must
+    # release every array, as numba's atomic ones do
+    gc.collect()
+    before = rtsys.get_allocation_stats()
+    for _ in range(2):
+        run()
+    gc.collect()
+    after = rtsys.get_allocation_stats()
+    return after.alloc - before.alloc, (after.alloc - before.alloc) - (after.free - before.free)
+
+
 out = []
 for scene, overrides in json.loads(sys.argv[1]):
     plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
@@ -40,7 +57,8 @@ for scene, overrides in json.loads(sys.argv[1]):
                 int(fast.trajectory.record.active.any(axis=1).sum()),
                 plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
                 bool(fast.trajectory.form.linear), plain.energy_error, plain.conservation,
-                fast.conservation])
+                fast.conservation, unreleased(lambda: fem_impact.simulate(
+                    fem_impact.load_scene(scene, overrides + ["solver.jit=true"])))])
 print(json.dumps(out))
 """
 COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
@@ -53,8 +71,9 @@ def compare_in_a_child(cases, timeout, linear):
                           text=True, timeout=timeout, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert done.returncode == 0, done.stderr[-2000:]
     for (scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear,
-         plain_energy, plain_kept, fast_kept) in json.loads(done.stdout):
+         plain_energy, plain_kept, fast_kept, (allocated, unreleased)) in json.loads(done.stdout):
         assert is_linear == linear and fast_c and not plain_c
+        assert allocated > 0 and unreleased == 0, (scene, allocated, unreleased)
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
         # the steps in contact: the same algorithm takes the same steps there (round-off
         # moves an acceptance or two). The flight after the last separation is not compared:

@@ -81,7 +81,8 @@ def test_only_the_entry_gets_the_final_optimisation_while_it_compiles():
     try:
         with jit.optimised_once("run_kernel"):
             for name in ("integrate", "run_kernel", "dot_2_impl.<locals>.<lambda>"):
-                CPUCodeLibrary._optimize_final_module(type("Library", (), {"name": name})())
+                CPUCodeLibrary._optimize_final_module(type("Library", (), {"name": name,
+                                                                       "_final_module": "no counts"})())
         assert seen == ["run_kernel"]
         CPUCodeLibrary._optimize_final_module(type("Library", (), {"name": "integrate"})())
         assert seen == ["run_kernel", "integrate"]

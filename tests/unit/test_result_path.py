@@ -7,6 +7,12 @@ result reports is compared: values at 1e-12 relative (round-off of reordered sum
 any physics); the energy error, the conservation errors and the ledger's balance error are
 differences of nearly equal totals already divided by their scale, so their round-off is
 absolute: they are compared at 1e-13 absolute. Warnings must be the same strings.
+
+Where the flight after the last separation ends is not compared: it ends at the
+certificate of separation for good, which can read the sign of a round-off gap
+(docs/kernel.md §6; numpy 2.4.6's round-off moved axial-free's end from 0.31 to 0.34 ms).
+So the end time, and the split of the end state's vibration energy between kinetic and
+strain, are left out; their sum, which free flight without damping keeps, is compared.
 """
 
 import json
@@ -21,6 +27,7 @@ REFERENCE = json.loads((Path(__file__).parent / "data" / "result_reference.json"
 RELATIVE = 1e-12
 ABSOLUTE = 1e-13            # for normalised differences: energy_error, *_momentum_error, balance_error
 DIFFERENCES = ("energy_error", "linear_momentum_error", "angular_momentum_error", "balance_error")
+FLIGHT_END = (".solver.end_time_s", ".energy.vibration_kinetic", ".energy.strain")
 
 
 def mismatches(got, want, path=""):
@@ -33,6 +40,8 @@ def mismatches(got, want, path=""):
         if len(got) != len(want):
             return [f"{path}: length {len(got)} != {len(want)}"]
         return [m for j, (g, w) in enumerate(zip(got, want)) for m in mismatches(g, w, f"{path}[{j}]")]
+    if path in FLIGHT_END:
+        return []
     if isinstance(want, float) and not isinstance(got, bool):
         if path.rsplit(".", 1)[-1] in DIFFERENCES:
             ok = abs(got - want) <= ABSOLUTE
@@ -47,7 +56,10 @@ def mismatches(got, want, path=""):
 def test_every_reported_number_as_before_the_rework(name):
     got = fem_impact.simulate(fem_impact.load_scene(name, ["solver.jit=false"])).to_dict()
     got.pop("wall_time_s")
-    assert mismatches(got, REFERENCE["scenes"][name]) == []
+    want = REFERENCE["scenes"][name]
+    assert mismatches(got, want) == []
+    vibration = [d["energy"]["vibration_kinetic"] + d["energy"]["strain"] for d in (got, want)]
+    assert math.isclose(*vibration, rel_tol=RELATIVE), vibration
 
 
 def test_the_comparison_sees_a_change_at_the_tolerance():

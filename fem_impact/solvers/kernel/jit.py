@@ -60,6 +60,12 @@ STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.mo
 # the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
 # §6; rounded up to the minute that sweeps and the convergence study print)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
+# per entry, LLVM's inlining threshold for its optimisation and whether the plain reference
+# counts are folded (docs/kernel.md §6): the linear core inlined almost whole and folded
+# runs 35-40 % faster for 2 s more of compile; the nonlinear loop, ten times larger,
+# gains nothing from either for 6 s more
+LLVM_INLINE_THRESHOLD = 225
+ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False)}
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
@@ -96,7 +102,7 @@ def use_compiled(setting, linear: bool) -> bool:
 def source_stamp() -> str:
     """A hash of the kernel's sources and numpy's version, read once per process."""
     digest = hashlib.sha256()
-    for name in MODULES:
+    for name in MODULES + ("fem_impact.solvers.kernel.refcounts",):
         digest.update(Path(importlib.import_module(name).__file__).read_bytes())
     import numpy
     digest.update(numpy.__version__.encode())
@@ -254,23 +260,42 @@ def optimised_once(entry):
     calls) is compiled only to be linked into it. So here those libraries skip that final
     optimisation, and the entry's, which links them all, gets numba's full pipeline: its
     machine code is optimised as before, once. Where numba's code library does not have
-    the method this relies on, nothing changes (the compile is only slower)."""
+    the method this relies on, nothing changes (the compile is only slower).
+
+    Then the entry's reference counts become plain and inlined (`refcounts`); the linear
+    core, small, is also inlined whole (`ENTRY_LLVM`)."""
     try:
+        from fem_impact.solvers.kernel.refcounts import plain_refcounts
         from numba.core.codegen import CPUCodeLibrary
         full = CPUCodeLibrary._optimize_final_module
     except (ImportError, AttributeError):
         yield
         return
 
+    threshold, fold = ENTRY_LLVM[entry]
+
     def optimise(library):
         if library.name == entry:
-            full(library)
+            with _inline_threshold(threshold):
+                full(library)
+            library._final_module = plain_refcounts(library._final_module, fold)
 
     CPUCodeLibrary._optimize_final_module = optimise
     try:
         yield
     finally:
         CPUCodeLibrary._optimize_final_module = full
+
+
+@contextlib.contextmanager
+def _inline_threshold(threshold):
+    """LLVM's inlining threshold while the block runs (its default, 225, after)."""
+    import llvmlite.binding as llvm
+    llvm.set_option("", f"-inline-threshold={threshold}")
+    try:
+        yield
+    finally:
+        llvm.set_option("", f"-inline-threshold={LLVM_INLINE_THRESHOLD}")
 
 
 def index_name(kind: str) -> str:

@@ -25,7 +25,8 @@ import math
 import numpy as np
 
 TAYLOR_LIMIT = 1.0          # ω̂ = ωh at or below which the Taylor form is used
-TAYLOR_TERMS = 20           # 1/20! < 1e-18: round-off for ω̂ ≤ 1
+TAYLOR_TERMS = 20           # the most terms: 1/20! < 1e-18, round-off for ω̂ ≤ 1
+TAYLOR_TAIL = 1e-18         # the first omitted term, relative to the leading one
 MAX_DEGREE = 4              # monomials s^0..s^4 (the quartic of the midpoint check)
 
 
@@ -52,19 +53,36 @@ def free_motion(w, z, eta, vel, tau):
     return out_eta, out_vel
 
 
+def taylor_terms(wh):
+    """The recurrence's last index K (coefficients up to s^(K+2)) for ω̂ = wh ≤ 1: the
+    coefficients of the response to s^p fall from the leading one, at s^(p+2), like
+    (rω̂)^m (p+2)!/(p+2+m)! with r = ζ + √(ζ² + 1) < 2.5 (the recurrence's growth), so the
+    first omitted one is below TAYLOR_TAIL of it for every p ≤ MAX_DEGREE; at most
+    TAYLOR_TERMS (low modes of short steps need about half as many)."""
+    K = MAX_DEGREE
+    tail = 2.5 * wh * 720.0 / 5040.0          # (2.5ω̂)^(K+1-4) 6!/(K+3)! at K = 4
+    while K < TAYLOR_TERMS and tail > TAYLOR_TAIL:
+        K += 1
+        tail *= 2.5 * wh / (K + 3)
+    return K
+
+
 def taylor_coefficients(wh, zeta, P, a):
     """a[k, p]: Taylor coefficients in s of the response to s^p, p < P, of one mode with
-    ω̂ = wh ≤ 1 (the recurrence of the ODE; a has TAYLOR_TERMS + 3 rows)."""
+    ω̂ = wh ≤ 1 (the recurrence of the ODE; a has TAYLOR_TERMS + 3 rows), up to
+    k = `taylor_terms(wh)` + 2, which it returns."""
     damping, stiffness = 2.0 * zeta * wh, wh * wh
     for p in range(P):
         a[0, p] = 0.0
         a[1, p] = 0.0
-    for k in range(TAYLOR_TERMS + 1):
+    terms = taylor_terms(wh)
+    for k in range(terms + 1):
         for p in range(P):
             rhs = -(damping * (k + 1)) * a[k + 1, p] - stiffness * a[k, p]
             if k == p:
                 rhs += 1.0
             a[k + 2, p] = rhs / ((k + 2) * (k + 1))
+    return terms
 
 
 def particular_coefficients(wh, zeta, P, c, AB):
@@ -91,11 +109,13 @@ def mode_responses(w, z, h, s_points, P, D, V, j, work):
     scratch of shape (TAYLOR_TERMS + 3, MAX_DEGREE + 1)."""
     wh = w * h
     if wh <= TAYLOR_LIMIT:
-        taylor_coefficients(wh, z, P, work)
-        K = TAYLOR_TERMS
+        K = taylor_coefficients(wh, z, P, work)
         for p in range(P):
             for i in range(s_points.shape[0]):
                 s = s_points[i]
+                if s == 0.0:                                # the step start: at rest
+                    D[p, i, j], V[p, i, j] = 0.0, 0.0
+                    continue
                 x = work[K + 2, p]
                 dx = (K + 2) * work[K + 2, p]
                 for k in range(K + 1, 0, -1):              # Horner, highest term first
@@ -109,17 +129,19 @@ def mode_responses(w, z, h, s_points, P, D, V, j, work):
     AB = work[MAX_DEGREE + 3:MAX_DEGREE + 5]
     particular_coefficients(wh, z, P, c, AB)
     wd = wh * math.sqrt(1.0 - z * z)
-    for p in range(P):
-        A, B = AB[0, p], AB[1, p]
-        for i in range(s_points.shape[0]):
-            s = s_points[i]
+    # the free oscillation at a point is the same for every monomial: one exp, cos and
+    # sin per point, not per (point, monomial): most of a step's basis cost at many modes
+    for i in range(s_points.shape[0]):
+        s = s_points[i]
+        decay = math.exp(-z * wh * s)
+        co, si = math.cos(wd * s), math.sin(wd * s)
+        for p in range(P):
+            A, B = AB[0, p], AB[1, p]
             x, dx = 0.0, 0.0
             for q in range(p, -1, -1):
                 x = x * s + c[q, p]
             for q in range(p, 0, -1):
                 dx = dx * s + q * c[q, p]
-            decay = math.exp(-z * wh * s)
-            co, si = math.cos(wd * s), math.sin(wd * s)
             D[p, i, j] = (x + decay * (A * co + B * si)) * h * h
             V[p, i, j] = (dx + decay * ((wd * B - z * wh * A) * co - (wd * A + z * wh * B) * si)) * h
 

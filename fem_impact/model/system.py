@@ -45,6 +45,8 @@ class System:
     # `build_system` makes of scenes that differ in initial velocities alone; not an init
     # field, so `dataclasses.replace` (another model, another q_base) starts an empty one
     _structural: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    # values at states of this system's run, keyed on the state (`body_momenta`)
+    state_values: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def structural(self, key, build):
         """`build()` once per structure (`key` names it): for values that depend on the
@@ -120,7 +122,11 @@ class System:
                    for i, m in enumerate(self.models) if isinstance(m, FlexibleModel))
 
     def kinetic_energy(self, q, qd):
-        """½ q̇ᵀ M(q) q̇ (J), with the scene's inertia effects."""
+        """½ q̇ᵀ M(q) q̇ (J), with the scene's inertia effects; where they leave M constant,
+        from M formed once (the equations' sum costs ten times the product)."""
+        if self.constant_mass:
+            M = self.structural("mass_matrix", lambda: self.mass_matrix(self.q_base))
+            return 0.5 * float(qd @ M @ qd)
         return motion.kinetic_energy(self.layout, q, qd)
 
     def mass_matrix(self, q):

@@ -18,9 +18,20 @@ def _cross(a, b):
 
 def body_momenta(system, q, qd):
     """Per body, its model's `momenta` (p, H and I about the frame origin, centre-of-mass
-    offset) at the full state (q, q̇): evaluated once per state and read by the
-    rigid-equivalent motion, the energy balance and the momentum totals."""
-    return [m.momenta(system.block(i, q), system.block(i, qd)) for i, m in enumerate(system.models)]
+    offset) at the full state (q, q̇): evaluated once per state of a System (the initial
+    state is asked for by the time scales, the velocities before the impact and the
+    conservation check) and read by the rigid-equivalent motion, the energy balance and
+    the momentum totals; the arrays returned are shared, not to be changed."""
+    key = (q.tobytes(), qd.tobytes())
+    known = system.state_values
+    if key not in known:
+        if len(known) >= STATES_KEPT:
+            known.clear()
+        known[key] = [m.momenta(system.block(i, q), system.block(i, qd)) for i, m in enumerate(system.models)]
+    return known[key]
+
+
+STATES_KEPT = 16
 
 
 def _rigid_motion(system, i, momenta):

@@ -68,17 +68,24 @@ def read_scene_table(name_or_path) -> tuple[dict, str]:
                              "are about 1 kB); is this the scene file? Meshes go in a file of "
                              "their own (modes.mesh)")
     else:
-        item = resources.files("fem_impact.scene.builtin") / f"{name_or_path}.toml"
-        if not item.is_file():
+        data, source = _builtin_bytes(str(name_or_path)), f"built-in:{name_or_path}"
+        if data is None:
             raise SceneError("scene", f"unknown built-in scene {f.shown(name_or_path)}; "
                              f"built-ins: {', '.join(builtin_scenes())}, or give a .toml file")
-        data, source = item.read_bytes(), f"built-in:{name_or_path}"
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise SceneError("scene", f"{source} is not UTF-8 text (byte {exc.start} is "
                          f"{data[exc.start]:#04x}); TOML files are UTF-8: save it as such") from None
     return parse_toml(text, source), source
+
+
+@functools.lru_cache(maxsize=64)
+def _builtin_bytes(name: str):
+    """A built-in scene's file (None if there is none), read once per process: package
+    data, which a run does not change (a loop over `simulate` reads it once)."""
+    item = resources.files("fem_impact.scene.builtin") / f"{name}.toml"
+    return item.read_bytes() if item.is_file() else None
 
 
 def parse_toml(text: str, source: str, field: str = "scene") -> dict:

@@ -95,6 +95,11 @@ def _eigen(M, K, C):
     return w, phi, damping
 
 
+# what a Form holds of the run rather than of a configuration: the impact's scales and the
+# contact laws (which read the approach speed only)
+RUN_FIELDS = ("speed", "duration", "force_scale", "energy_scale") + Form._fields[-5:]
+
+
 def build_form(system, speed, duration) -> Form:
     """The modal form; `speed` (m/s) and `duration` (s) are the impact's scales. All but
     these scales depends on the structure only, so it is built once per structure
@@ -106,9 +111,19 @@ def build_form(system, speed, duration) -> Form:
                          **dict(zip(Form._fields[-5:], contact_laws(system, speed))))
 
 
-def _modal_form(system) -> Form:
+def configuration_form(system, form) -> Form:
+    """The modal form of `system` at its q_base with the run's fields (`RUN_FIELDS`) and
+    coupled period taken from `form`: a clamped frame's step split at its own configuration
+    (`relinearised`), which needs neither again."""
+    split = _modal_form(system, coupled=False)
+    return split._replace(coupled_period=form.coupled_period,
+                          **{name: getattr(form, name) for name in RUN_FIELDS})
+
+
+def _modal_form(system, coupled=True) -> Form:
     """The Form but for the impact's scales (speed, duration, force and energy scales, the
-    contact laws, which read the approach speed): NaN and None there."""
+    contact laws, which read the approach speed): NaN and None there; without `coupled`,
+    its coupled period is NaN too."""
     M0, K, Cd = reduced_linear_part(system)
     free_mode = decoupled(M0) & (K > 0)
     e_idx = np.nonzero(free_mode)[0]
@@ -149,7 +164,8 @@ def _modal_form(system) -> Form:
                 g_modal, is_linear(system) and proportional, proportional,
                 np.nan, np.nan, np.nan, np.nan,
                 np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
-                bool(system.effects["modal_damping"]), Cd, coupled_period(system, w_r),
+                bool(system.effects["modal_damping"]), Cd,
+                coupled_period(system, w_r) if coupled else np.nan,
                 np.ascontiguousarray(damping_off), *(None,) * 5)
 
 

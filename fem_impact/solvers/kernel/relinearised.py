@@ -24,31 +24,31 @@ import numpy as np
 
 from fem_impact.solvers.kernel import control as ctl
 from fem_impact.solvers.kernel.driver import nonlinear_arguments
-from fem_impact.solvers.kernel.form import build_form, to_modal, to_physical
+from fem_impact.solvers.kernel.form import configuration_form, to_modal, to_physical
 from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, row_layout, row_width
 
 FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are read in time order)
 
 
-def split_form(system, x, speed, duration):
+def split_form(system, x, form):
     """The modal form of `system` split at the reduced configuration x (m, rad): modes of
-    (K, M(x)), contact gradients and gravity there; `speed` (m/s), `duration` (s) as
-    `build_form`."""
+    (K, M(x)), contact gradients and gravity there; the impact's scales and contact laws
+    are the run's `form`'s (`form.configuration_form`)."""
     q = system.q_base.copy()
     q[system.free] = x
-    return build_form(dataclasses.replace(system, q_base=q), speed, duration)
+    return configuration_form(dataclasses.replace(system, q_base=q), form)
 
 
 class StepForms:
     """Step j's form of a re-linearised run, rebuilt from its split configuration."""
 
-    def __init__(self, system, speed, duration, splits):
-        self.system, self.speed, self.duration, self.splits = system, speed, duration, splits
+    def __init__(self, system, form, splits):
+        self.system, self.form, self.splits = system, form, splits
         self._kept = OrderedDict()
 
     def __call__(self, j):
         if j not in self._kept:
-            self._kept[j] = split_form(self.system, self.splits[j], self.speed, self.duration)
+            self._kept[j] = split_form(self.system, self.splits[j], self.form)
             if len(self._kept) > FORMS_KEPT:
                 self._kept.popitem(last=False)
         return self._kept[j]
@@ -72,7 +72,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
             code = ctl.END_TIME
             break
         split = x + 0.5 * (h or ctl.FIRST_STEP * form.duration) * xd
-        F = split_form(system, split, form.speed, form.duration)
+        F = split_form(system, split, form)
         refuse_overdamped(system, F)
         S, row, rest, found, ne, code, dt, eta1, vel1, d, v, memory, h = entry(
             *nonlinear_arguments(F._replace(memory0=memory), L), to_modal(F, x), to_modal(F, xd), u0,
@@ -100,5 +100,5 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
     end = np.concatenate([x, xd])
     output = record + (code, t, to_modal(form, x), to_modal(form, xd), damping, viscous, memory)
     return KernelTrajectory(form, output, rtol, compiled,
-                            step_forms=StepForms(system, form.speed, form.duration, np.array(splits)),
+                            step_forms=StepForms(system, form, np.array(splits)),
                             starts=np.array(starts + [end]))

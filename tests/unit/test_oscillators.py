@@ -47,3 +47,22 @@ def test_velocity_squares_match_quadrature_of_the_exact_motion():
     weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
     reference = (weights @ (v * v)) * (s[1] - s[0]) / 3.0 * H
     assert osc.velocity_squares(W, Z, H, eta0, vel0, coef) == pytest.approx(reference, rel=1e-9)
+
+
+@pytest.mark.timeout(30)
+def test_taylor_terms_as_needed_give_the_responses_of_all_terms(monkeypatch):
+    """A slow mode's series stops once the first omitted term falls below TAYLOR_TAIL of the
+    leading one (`taylor_terms`): its responses equal those of all TAYLOR_TERMS terms to
+    round-off (1e-15 relative: the omitted terms are below 1e-18) for every ω̂ ≤ 1, ζ < 1,
+    monomial and point, and it takes fewer terms for the low modes of short steps."""
+    points = np.array([0.0, 0.2763932, 0.7236068, 1.0, 0.5])
+    h = 1e-6
+    for wh in (1e-6, 1e-3, 0.04, 0.3, 0.7, 1.0):
+        for zeta in (0.0, 0.3, 0.99):
+            got = osc.monomial_responses(np.array([wh / h]), np.array([zeta]), h, points, 4)
+            with monkeypatch.context() as m:
+                m.setattr(osc, "taylor_terms", lambda _: osc.TAYLOR_TERMS)
+                full = osc.monomial_responses(np.array([wh / h]), np.array([zeta]), h, points, 4)
+            for a, b in zip(got, full):
+                assert np.abs(a - b).max() <= 1e-15 * np.abs(b).max(), (wh, zeta)
+    assert osc.taylor_terms(0.04) <= 12 < osc.TAYLOR_TERMS == osc.taylor_terms(1.0)

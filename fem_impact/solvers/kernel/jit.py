@@ -61,9 +61,9 @@ STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.mo
 # §6; rounded up to the minute that sweeps and the convergence study print)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 # per entry, LLVM's inlining threshold for its optimisation and whether the plain reference
-# counts are folded (docs/kernel.md §6): the linear core inlined almost whole and folded
-# runs 35-40 % faster for 2 s more of compile; the nonlinear loop, ten times larger,
-# gains nothing from either for 6 s more
+# counts are folded (docs/kernel.md §6): the linear core inlined at 3000 and folded runs
+# about 20 % faster than with plain counts alone, for 2 s more of compile; the nonlinear
+# loop, ten times larger, gains nothing from either for 6 s more
 LLVM_INLINE_THRESHOLD = 225
 ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False)}
 _COMPILED = {}
@@ -263,7 +263,7 @@ def optimised_once(entry):
     the method this relies on, nothing changes (the compile is only slower).
 
     Then the entry's reference counts become plain and inlined (`refcounts`); the linear
-    core, small, is also inlined whole (`ENTRY_LLVM`)."""
+    core, small, is also optimised with a higher inlining threshold (`ENTRY_LLVM`)."""
     try:
         from fem_impact.solvers.kernel.refcounts import plain_refcounts
         from numba.core.codegen import CPUCodeLibrary

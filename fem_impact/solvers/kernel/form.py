@@ -97,7 +97,8 @@ def _eigen(M, K, C):
 
 # what a Form holds of the run rather than of a configuration: the impact's scales and the
 # contact laws (which read the approach speed only)
-RUN_FIELDS = ("speed", "duration", "force_scale", "energy_scale") + Form._fields[-5:]
+LAW_FIELDS = Form._fields[-5:]
+RUN_FIELDS = ("speed", "duration", "force_scale", "energy_scale") + LAW_FIELDS
 
 
 def build_form(system, speed, duration) -> Form:
@@ -108,7 +109,7 @@ def build_form(system, speed, duration) -> Form:
     return base._replace(speed=float(speed), duration=float(duration),
                          force_scale=float(force_scale(system, speed, duration)),
                          energy_scale=0.5 * min(m.mass for m in system.models) * speed ** 2,
-                         **dict(zip(Form._fields[-5:], contact_laws(system, speed))))
+                         **dict(zip(LAW_FIELDS, contact_laws(system, speed))))
 
 
 def configuration_form(system, form) -> Form:

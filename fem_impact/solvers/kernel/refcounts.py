@@ -19,37 +19,33 @@ from __future__ import annotations
 import re
 
 INCREF, DECREF = "fem_impact_plain_incref", "fem_impact_plain_decref"
-_DEFINITIONS = f"""
-define internal void @{INCREF}(ptr %p) alwaysinline {{
-entry:
-  %null = icmp eq ptr %p, null
-  br i1 %null, label %done, label %count
-count:
-  %old = load i64, ptr %p, align 8
-  %new = add i64 %old, 1
-  store i64 %new, ptr %p, align 8
-  br label %done
-done:
-  ret void
-}}
 
-define internal void @{DECREF}(ptr %p) alwaysinline {{
+
+def _count(name, operation, at_new):
+    """LLVM IR of a plain count function: the count at %p (skipped for null) changed by
+    one, then `at_new` (IR ending in a branch to %done) with the new count in %new."""
+    return f"""
+define internal void @{name}(ptr %p) alwaysinline {{
 entry:
   %null = icmp eq ptr %p, null
   br i1 %null, label %done, label %count
 count:
   %old = load i64, ptr %p, align 8
-  %new = sub i64 %old, 1
+  %new = {operation} i64 %old, 1
   store i64 %new, ptr %p, align 8
-  %zero = icmp eq i64 %new, 0
-  br i1 %zero, label %release, label %done
-release:
-  tail call void @NRT_MemInfo_call_dtor(ptr nonnull %p)
-  br label %done
+{at_new}
 done:
   ret void
 }}
 """
+
+
+_RELEASE_AT_ZERO = """  %zero = icmp eq i64 %new, 0
+  br i1 %zero, label %release, label %done
+release:
+  tail call void @NRT_MemInfo_call_dtor(ptr nonnull %p)
+  br label %done"""
+_DEFINITIONS = _count(INCREF, "add", "  br label %done") + _count(DECREF, "sub", _RELEASE_AT_ZERO)
 _NRT_DEFINITION = re.compile(r"(?ms)^(; Function Attrs: [^\n]*\n)?define [^\n]*@NRT_(incref|decref)\(.*?^}\n")
 _NRT_DECLARATION = re.compile(r"(?m)^declare [^\n]*@NRT_(incref|decref)\(.*\n")
 

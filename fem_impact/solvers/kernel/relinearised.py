@@ -33,7 +33,7 @@ FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are r
 def split_form(system, x, form):
     """The modal form of `system` split at the reduced configuration x (m, rad): modes of
     (K, M(x)), contact gradients and gravity there; the impact's scales and contact laws
-    are the run's `form`'s (`form.configuration_form`)."""
+    are the run's `form`'s (`kernel.form.configuration_form`)."""
     q = system.q_base.copy()
     q[system.free] = x
     return configuration_form(dataclasses.replace(system, q_base=q), form)

@@ -168,6 +168,16 @@ MUTATIONS = (
              "every step of a clamped frame split at t = 0's configuration (no re-linearisation, "
              "no step cap): the frame's coupled mode goes unresolved",
              ("tests/validation/test_clamped_frame.py",)),
+    Mutation("clamped frame: a split serves six steps", "fem_impact/solvers/kernel/relinearised.py",
+             "STEPS_PER_SPLIT = 2\n", "STEPS_PER_SPLIT = 6\n",
+             "a clamped frame's split serves six steps, beyond the two validated: e drifts past "
+             "the documented accuracy (1.4e-8 at 40 modes)",
+             ("tests/validation/test_clamped_frame.py", "tests/unit/test_relinearised.py")),
+    Mutation("clamped frame: later steps of a split start from its first", "fem_impact/solvers/kernel/relinearised.py",
+             "                          if j else np.concatenate([x, xd]))",
+             "                          if False else np.concatenate([x, xd]))",
+             "the physical start states of the second step of a split taken as its first's",
+             ("tests/unit/test_relinearised.py",)),
     Mutation("energy loop without gravity", "fem_impact/model/motion.py",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q) + gravity_potential(L, q)",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q)",

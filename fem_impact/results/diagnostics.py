@@ -30,12 +30,13 @@ def modal_rows(form, X):
     return out
 
 
-def energy_totals(system, form, states, ledger=None, loop_of=None):
+def energy_totals(system, form, states, ledger=None, loop_of=None, modal=None):
     """Total energy (J) at every state, and the energy that moves at the first (kinetic +
     strain + contact, without the gravity potential's arbitrary origin). `ledger` =
     (viscous energy, memories) per state, for contact laws other than Hertz; `loop_of`:
     the run's compiled version of a loop over the states (`KernelTrajectory.compiled_loop`),
-    if its kernel was compiled."""
+    if its kernel was compiled; `modal`: (η, η̇) at the same states in `form`'s modes, if
+    the run has them (`KernelTrajectory.modal_states`)."""
     states = np.asarray(states)
     n = system.nfree
     with_law = ledger is not None and bool(form.with_memory or form.rate_dependent)
@@ -46,7 +47,8 @@ def energy_totals(system, form, states, ledger=None, loop_of=None):
         totals += states[:, -1] + (ledger[0] if with_law else 0.0)
         potential0 = motion.gravity_potential(system.layout, system.full(states[0])[0])
         return totals, abs(totals[0] - potential0)
-    eta, vel = modal_rows(form, states[:, :n]), modal_rows(form, states[:, n:2 * n])
+    eta, vel = modal if modal is not None else (modal_rows(form, states[:, :n]),
+                                                modal_rows(form, states[:, n:2 * n]))
     mechanical = 0.5 * ((vel * vel).sum(axis=1) + ((eta * form.w) ** 2).sum(axis=1))
     potential = -eta @ form.g_modal
     gamma = form.gamma_offset[None, :] + eta @ form.beta.T

@@ -72,7 +72,9 @@ def _state_at(traj, t):
     for te, _, _, y in traj.events:
         if te == t:
             return y
-    return traj.states[0] if t == 0.0 else traj.sample([t])[0]
+    if t != 0.0:
+        return traj.sample([t])[0]
+    return traj.state_array[0] if hasattr(traj, "state_array") else traj.states[0]
 
 
 def _peaks(system, traj, k):
@@ -143,11 +145,11 @@ def _reference_normal_velocity(system, k, q_impact, q, qd):
 def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     """Post-impact values are read at the last separation (right after the impact, as the
     rigid model needs them); the run goes on only to exclude re-contacts."""
-    y_end = traj.states[-1]
-    separations = [e for e in traj.events if e[2] < 0]
-    y_after = separations[-1][3] if separations else y_end
     # one array, read by every diagnostic
     states = traj.state_array if hasattr(traj, "state_array") else np.asarray(traj.states)
+    y_end = states[-1]
+    separations = [e for e in traj.events if e[2] < 0]
+    y_after = separations[-1][3] if separations else y_end
     # a nonlinear scene's loops over the states: compiled when its kernel was
     loop_of = None if form.linear or not getattr(traj, "compiled", False) else traj.compiled_loop
     velocities = _Velocities(system, traj)
@@ -173,7 +175,8 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
     # gravity potential's arbitrary origin does not scale the error
     ledger = getattr(traj, "ledger", None)
-    energies, scale = diagnostics.energy_totals(system, form, states, ledger, loop_of)
+    energies, scale = diagnostics.energy_totals(system, form, states, ledger, loop_of,
+                                                getattr(traj, "modal_states", None))
     final = energy_balance(system, y_end, None if ledger is None else
                            (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
     final["initial_total"] = float(energies[0])

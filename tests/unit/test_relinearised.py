@@ -28,3 +28,20 @@ def test_each_step_ends_where_the_next_starts_in_its_rebuilt_form():
         assert np.max(np.abs(end - states[j + 1]) / scale) < 1e-10, j
     samples = traj.sample(np.linspace(0.0, traj.t_end, 50))          # histories read these
     assert np.isfinite(samples).all() and samples.shape == (50, states.shape[1] + 1)
+
+
+@pytest.mark.timeout(60)
+def test_a_split_serves_two_steps_above_the_margin_and_one_below():
+    """`relinearised.steps_per_split`: consecutive steps share a split two by two while the
+    frame's scaled reference inertia beside the modes is at least 1e-7 (30 modes: 1.5e-6),
+    and each step has its own below (100 modes: 4.1e-8), where a split serving two steps
+    moved e by 1.35e-8 at 300 modes (docs/kernel.md §5). Only the last call may end after
+    one step (separation for good)."""
+    from fem_impact.solvers.kernel.relinearised import steps_per_split
+    for modes, per in ((30, 2), (100, 1)):
+        result = fem_impact.simulate(fem_impact.load_scene("transverse-rigid", [
+            f"bodies.beam.modes.count={modes}", "solver.jit=false"]))
+        assert steps_per_split(result.system) == per
+        splits = result.trajectory._step_forms.splits
+        distinct = 1 + int(np.any(splits[1:] != splits[:-1], axis=1).sum())
+        assert distinct == -(-result.trajectory.steps // per), modes

@@ -5,7 +5,7 @@
 `form` builds the numeric form of a scene once, `oscillators` propagates modes exactly,
 `basis` holds what a step length needs, `linear` is the whole run of a linear scene (the
 compiled core), `collocation` and `driver` the step and time loop of a nonlinear one,
-`relinearised` a clamped frame's run (each step split at its own configuration),
+`relinearised` a clamped frame's run (split at its own configuration as it goes),
 `flight` contact-free motion in closed form and `events` the switches; `trajectory`
 rebuilds states from the record of steps. See docs/kernel.md for the method and its error
 control.

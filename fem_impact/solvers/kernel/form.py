@@ -33,26 +33,40 @@ Form = namedtuple("Form", [
 ])
 
 
-def reduced_linear_part(system):
-    """(M₀ (N, N) dense, K (N,), C (N,)) of the reduced coordinates at t = 0."""
+def reduced_linear_part(system, q=None):
+    """(M(q) (N, N) dense, K (N,), C (N,)) of the reduced coordinates at the full
+    configuration q (default: t = 0, M₀)."""
+    q = system.q_base if q is None else q
+    M_const, K, Cd, blocks = system.structural("linear_part", lambda: _constant_linear_part(system))
+    M = M_const.copy()
+    for i, ref_ref, ref, rr, rm, mr in blocks:
+        M_rr, M_rf, _ = system.inertia_rows(i, q)
+        M[rr] = M_rr[ref_ref]
+        M[rm] = M_rf[ref]
+        M[mr] = M_rf[ref].T
+    return M, K.copy(), Cd.copy()
+
+
+def _constant_linear_part(system):
+    """What of `reduced_linear_part` is the same in every configuration: M without the
+    flexible bodies' reference rows, K, C, and per flexible body the index blocks those
+    rows fill (body, (ref, ref), ref, (r, r), (r, modes), (modes, r) in M)."""
     N = system.nfree
-    M0 = np.zeros((N, N))
+    M = np.zeros((N, N))
     K = np.zeros(N)
     Cd = np.zeros(N)
+    blocks = []
     for i, (_, model, flexible, _, _, ref, pos) in enumerate(system._plan):
         r = len(ref)
         if not flexible:
-            M0[pos, pos] = np.array([model.mass, model.mass, model.inertia])[ref]
+            M[pos, pos] = np.array([model.mass, model.mass, model.inertia])[ref]
             continue
-        M_rr, M_rf, _ = system.inertia_rows(i, system.q_base)
         rp, mp = pos[:r], pos[r:]
-        M0[np.ix_(rp, rp)] = M_rr[np.ix_(ref, ref)]
-        M0[np.ix_(rp, mp)] = M_rf[ref]
-        M0[np.ix_(mp, rp)] = M_rf[ref].T
-        M0[mp, mp] = model.m_diag
+        blocks.append((i, np.ix_(ref, ref), ref, np.ix_(rp, rp), np.ix_(rp, mp), np.ix_(mp, rp)))
+        M[mp, mp] = model.m_diag
         K[mp] = model.k_diag
         Cd[mp] = model.c_diag if system.effects["modal_damping"] else 0.0
-    return M0, K, Cd
+    return M, K, Cd, tuple(blocks)
 
 
 def decoupled(M0):
@@ -82,17 +96,27 @@ def is_linear(system):
     return True
 
 
-def _eigen(M, K, C):
+def _eigen(M, K):
     """Generalized eigenpairs of (K, M) with the rigid modes (K v = 0) set exactly to ω = 0."""
     L = np.linalg.cholesky(M)
     Linv = np.linalg.inv(L)
     lam, V = np.linalg.eigh((Linv * K) @ Linv.T)
     phi = Linv.T @ V
-    rigid = int(np.sum(K == 0.0))
-    lam[:rigid] = 0.0
-    w = np.sqrt(np.clip(lam, 0.0, None))
+    lam[:np.count_nonzero(K == 0.0)] = 0.0
+    return np.sqrt(np.clip(lam, 0.0, None)), phi
+
+
+def _modal_damping(w, phi, C):
+    """(ζ per mode, proportional, off-diagonal part of ΦᵀCΦ or empty) of the diagonal
+    damping C (N·s/m) in the modes Φ of frequencies w (rad/s)."""
+    if not C.any():
+        return np.zeros(w.shape[0]), True, np.zeros((0, 0))
     damping = phi.T @ (C[:, None] * phi)
-    return w, phi, damping
+    diag = np.diag(damping).copy()
+    off = np.abs(damping - np.diag(diag)).max(initial=0.0)
+    proportional = off <= PROPORTIONAL * max(np.abs(diag).max(initial=0.0), 1e-300) or off == 0.0
+    damping_off = np.zeros((0, 0)) if proportional else damping - np.diag(diag)
+    return np.where(w > 0, diag / (2.0 * np.where(w > 0, w, 1.0)), 0.0), proportional, damping_off
 
 
 # what a Form holds of the run rather than of a configuration: the impact's scales and the
@@ -112,20 +136,21 @@ def build_form(system, speed, duration) -> Form:
                          **dict(zip(LAW_FIELDS, contact_laws(system, speed))))
 
 
-def configuration_form(system, form) -> Form:
-    """The modal form of `system` at its q_base with the run's fields (`RUN_FIELDS`) and
-    coupled period taken from `form`: a clamped frame's step split at its own configuration
-    (`relinearised`), which needs neither again."""
-    split = _modal_form(system, coupled=False)
+def configuration_form(system, form, q) -> Form:
+    """The modal form of `system` at the full configuration q with the run's fields
+    (`RUN_FIELDS`) and coupled period taken from `form`: a clamped frame split at its own
+    configuration as its run goes (`relinearised`), which needs neither again."""
+    split = _modal_form(system, coupled=False, q=q)
     return split._replace(coupled_period=form.coupled_period,
                           **{name: getattr(form, name) for name in RUN_FIELDS})
 
 
-def _modal_form(system, coupled=True) -> Form:
-    """The Form but for the impact's scales (speed, duration, force and energy scales, the
-    contact laws, which read the approach speed): NaN and None there; without `coupled`,
-    its coupled period is NaN too."""
-    M0, K, Cd = reduced_linear_part(system)
+def _modal_form(system, coupled=True, q=None) -> Form:
+    """The Form at the full configuration q (default: t = 0) but for the impact's scales
+    (speed, duration, force and energy scales, the contact laws, which read the approach
+    speed): NaN and None there; without `coupled`, its coupled period is NaN too."""
+    q0 = system.q_base if q is None else q
+    M0, K, Cd = reduced_linear_part(system, q0)
     free_mode = decoupled(M0) & (K > 0)
     e_idx = np.nonzero(free_mode)[0]
     r_idx = np.nonzero(~free_mode)[0]
@@ -133,20 +158,16 @@ def _modal_form(system, coupled=True) -> Form:
     w_e = np.sqrt(K[e_idx] / m_e)
     z_e = Cd[e_idx] / (2.0 * m_e * w_e)
     if r_idx.size:
-        w_r, phi_r, damping = _eigen(M0[np.ix_(r_idx, r_idx)], K[r_idx], Cd[r_idx])
-        diag = np.diag(damping).copy()
-        off = np.abs(damping - np.diag(diag)).max(initial=0.0)
-        proportional = off <= PROPORTIONAL * max(np.abs(diag).max(initial=0.0), 1e-300) or off == 0.0
-        damping_off = np.zeros((0, 0)) if proportional else damping - np.diag(diag)
-        z_r = np.where(w_r > 0, diag / (2.0 * np.where(w_r > 0, w_r, 1.0)), 0.0)
-        phi_r_inv = phi_r.T @ M0[np.ix_(r_idx, r_idx)]
+        M_r = M0[np.ix_(r_idx, r_idx)]
+        w_r, phi_r = _eigen(M_r, K[r_idx])
+        z_r, proportional, damping_off = _modal_damping(w_r, phi_r, Cd[r_idx])
+        phi_r_inv = phi_r.T @ M_r
     else:
         w_r, z_r, phi_r, phi_r_inv, proportional = (np.zeros(0),) * 2 + (np.zeros((0, 0)),) * 2 + (True,)
         damping_off = np.zeros((0, 0))
     w = np.concatenate([w_r, w_e])
     z = np.concatenate([z_r, z_e])
     e_scale = 1.0 / np.sqrt(m_e)
-    q0 = system.q_base
     beta, offset = [], []
     for c in system.contacts:
         gamma, grad = c.indentation_gradient(system.models, q0)
@@ -162,7 +183,7 @@ def _modal_form(system, coupled=True) -> Form:
     phi_r, phi_r_inv = np.ascontiguousarray(phi_r), np.ascontiguousarray(phi_r_inv)
     return Form(len(w), w, z, w == 0.0, len(r_idx), r_idx, e_idx, phi_r, phi_r_inv, e_scale,
                 np.array(beta).reshape(len(system.contacts), len(w)), np.array(offset),
-                g_modal, is_linear(system) and proportional, proportional,
+                g_modal, system.structural("linear", lambda: is_linear(system)) and proportional, proportional,
                 np.nan, np.nan, np.nan, np.nan,
                 np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
                 bool(system.effects["modal_damping"]), Cd,
@@ -193,9 +214,9 @@ STRONG_COUPLING = 1e-2      # scaled reference inertia beside the modes below wh
 def coupled_period(system, w_r):
     """1/ω_c (s) of the highest diagonalised mode when a turning body's frame is clamped
     (its reference inertia left beside the modes, `reference_inertia_margins`, is below
-    STRONG_COUPLING): then M(q) changes that mode's frequency by O(1), so the kernel splits
-    each step at its own configuration (`relinearised`). Infinite otherwise (and for linear
-    scenes, where M is constant)."""
+    STRONG_COUPLING): then M(q) changes that mode's frequency by O(1), so the kernel
+    re-splits it at its own configuration as the run goes (`relinearised`). Infinite
+    otherwise (and for linear scenes, where M is constant)."""
     from fem_impact.model.system import reference_inertia_margins
     if is_linear(system) or not w_r.size:
         return np.inf

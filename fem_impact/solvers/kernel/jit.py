@@ -240,7 +240,12 @@ def _install_locator():
 
 def call(entry, *args):
     """Call a compiled entry; its first call compiles (or loads from the disk cache), when
-    numba's performance hints (non-contiguous slices) must not become errors."""
+    numba's performance hints (non-contiguous slices) must not become errors. Once it has
+    a signature, a call compiles nothing (the arguments are built C-ordered, of fixed
+    types: `linear_arguments`, `driver.nonlinear_arguments`), so it goes straight in: a
+    clamped frame calls it once a step."""
+    if getattr(entry, "overloads", None):       # compiled (an `_Announced` entry compiles first)
+        return entry(*args)
     import warnings
     from numba.core.errors import NumbaPerformanceWarning
     with warnings.catch_warnings():

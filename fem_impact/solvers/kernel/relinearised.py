@@ -1,23 +1,25 @@
-"""Clamped frames: the split of the inertia re-linearised at every step (docs/kernel.md §5).
+"""Clamped frames: the split of the inertia re-linearised as the run goes (docs/kernel.md §5).
 
 A clamped frame's modes nearly contain the rigid rotation, so M(x) moves the frequency of
 the highest coupled mode of the split at t = 0 by O(1) during the impact: steps of that
-split would have to resolve that mode (~7/ω_c, ω_c growing like n²). Here each step is
-split near its own middle instead, at x_split = x_n + ½ h ẋ_n for the proposed length h:
-the modal form is rebuilt there (`split_form`: modes of (K, M(x_split))), the state
-carried over in physical coordinates, and the step taken by the nonlinear loop itself
-(`driver.run_kernel` for one step, so the collocation, error estimates, step control and
-event location are the loop's own). Within a step M(x) − M(x_split) is small against
-M(x_split), so the rest forcing is smooth and the steps no longer follow ω_c.
+split would have to resolve that mode (~7/ω_c, ω_c growing like n²). Here the split
+follows the run instead: at x_split = x_n + ½ h ẋ_n for the proposed length h, the modal
+form is rebuilt (`split_form`: modes of (K, M(x_split))), the state carried over in
+physical coordinates, and the next steps taken by the nonlinear loop itself
+(`driver.run_kernel`, so the collocation, error estimates, step control and event
+location are the loop's own). A split serves two steps (one where the frame's reference
+inertia beside the modes is below 1e-7 of I_O, past about 70 modes: `steps_per_split`).
+Over them M(x) − M(x_split) stays small against M(x_split), so the rest forcing is smooth
+and the steps no longer follow ω_c.
 
-Each step pays the form's rebuild (0.35 ms at 30 modes, 17–20 ms at 300, most of it the
-dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms` rebuilds it from its split
-configuration when a state inside the step is asked for (histories, VTK frames).
+Each split pays the form's rebuild (0.2 ms at 30 modes, 17–20 ms at 300, most of it the
+dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms`
+rebuilds it from its split configuration when a state inside the step is asked for
+(histories, VTK frames).
 """
 
 from __future__ import annotations
 
-import dataclasses
 from collections import OrderedDict
 
 import numpy as np
@@ -27,6 +29,11 @@ from fem_impact.solvers.kernel.driver import nonlinear_arguments
 from fem_impact.solvers.kernel.form import configuration_form, to_modal, to_physical
 from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, row_layout, row_width
 
+# steps one split serves while the frame's scaled reference inertia beside the modes
+# (`system.reference_inertia_margins`) is at least SHARED_SPLIT_MARGIN, about 70 modes of
+# the pendulum; one below, where e grows sensitive to a split's reach (docs/kernel.md §5)
+STEPS_PER_SPLIT = 2
+SHARED_SPLIT_MARGIN = 1e-7
 FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are read in time order)
 
 
@@ -36,7 +43,7 @@ def split_form(system, x, form):
     are the run's `form`'s (`kernel.form.configuration_form`)."""
     q = system.q_base.copy()
     q[system.free] = x
-    return configuration_form(dataclasses.replace(system, q_base=q), form)
+    return configuration_form(system, form, q)
 
 
 class StepForms:
@@ -54,10 +61,19 @@ class StepForms:
         return self._kept[j]
 
 
+def steps_per_split(system):
+    """How many steps one split serves: STEPS_PER_SPLIT while every turning body's scaled
+    reference inertia beside its modes is at least SHARED_SPLIT_MARGIN, else 1."""
+    from fem_impact.model.system import reference_inertia_margins
+    margins = system.structural("inertia_margins", lambda: reference_inertia_margins(system))
+    return STEPS_PER_SPLIT if min(margins.values(), default=1.0) >= SHARED_SPLIT_MARGIN else 1
+
+
 def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compiled=False):
     """Integrate a clamped-frame scene from its initial state and the contacts `active` at
-    t = 0 (as `kernel.run`), every step split at its own middle; `entry` is
-    `driver.run_kernel`, compiled or not. Returns its `KernelTrajectory`."""
+    t = 0 (as `kernel.run`), each call of `entry` (`driver.run_kernel`, compiled or not)
+    taking up to `steps_per_split` steps split at the middle of its first. Returns its
+    `KernelTrajectory`."""
     from fem_impact.solvers.kernel import _record, refuse_overdamped
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
     L, nf, K = system.layout, system.nfree, form.beta.shape[0]
@@ -66,7 +82,8 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
     active, ever, memory, u0 = active.copy(), bool(active.any()), form.memory0.copy(), np.zeros(K)
     t, h, damping, viscous, code = 0.0, 0.0, 0.0, 0.0, ctl.END_STEPS
     rows, rests, splits, starts, events = [], [], [], [], []
-    c_u = row_layout(form.n, K, form.memory0.shape[1])[2]
+    c_eta, c_vel, c_u = row_layout(form.n, K, form.memory0.shape[1])[:3]
+    per_split = steps_per_split(system)
     while len(rows) < max_steps and code == ctl.END_STEPS:
         if t >= t_end:
             code = ctl.END_TIME
@@ -76,20 +93,24 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
         refuse_overdamped(system, F)
         S, row, rest, found, ne, code, dt, eta1, vel1, d, v, memory, h = entry(
             *nonlinear_arguments(F._replace(memory0=memory), L), to_modal(F, x), to_modal(F, xd), u0,
-            active, ever, t_end - t, rtol, 1, h)
-        if S:
-            row = row[0].copy()
-            row[ROW_T0] += t
-            row[ROW_DAMPING] += damping
-            row[ROW_VISCOUS] += viscous
-            rows.append(row)
-            rests.append(rest[0])
+            active, ever, t_end - t, rtol, min(per_split, max_steps - len(rows)), h)
+        for j in range(S):
+            r = row[j].copy()
+            starts.append(np.concatenate([to_physical(F, r[c_eta:c_vel]), to_physical(F, r[c_vel:c_u])])
+                          if j else np.concatenate([x, xd]))
+            r[ROW_T0] += t
+            r[ROW_DAMPING] += damping
+            r[ROW_VISCOUS] += viscous
+            rows.append(r)
+            rests.append(rest[j])
             splits.append(split)
-            starts.append(np.concatenate([x, xd]))
-            u0 = row[c_u + 3:c_u + 4 * K:4].copy()          # node 3 of each contact's force
+        if S:
+            u0 = row[S - 1, c_u + 3:c_u + 4 * K:4].copy()     # node 3 of each contact's force
         for te, k, direction in found[:ne]:
             events.append((t + te, k, direction))
-            active[int(k)], u0[int(k)] = direction > 0, 0.0
+            active[int(k)] = direction > 0
+            if te == dt:                                     # at the end: the force starts or ends
+                u0[int(k)] = 0.0
             ever = True
         t, damping, viscous = t + dt, damping + d, viscous + v
         x, xd = to_physical(F, eta1), to_physical(F, vel1)

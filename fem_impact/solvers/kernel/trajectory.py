@@ -110,12 +110,20 @@ class KernelTrajectory:
         if self._starts is not None:
             out[:, :2 * F.n] = self._starts
         else:
-            eta = np.vstack([R.eta, self.eta_end[None]])
-            vel = np.vstack([R.vel, self.vel_end[None]])
-            out[:, :F.n] = to_physical(F, eta.T).T
-            out[:, F.n:2 * F.n] = to_physical(F, vel.T).T
-        out[:, -1] = np.append(R.damping, self.damping_end)
+            for start, eta in zip((0, F.n), self.modal_states):
+                out[:, start:start + F.n] = to_physical(F, eta.T).T
+        out[:-1, -1] = R.damping
+        out[-1, -1] = self.damping_end
         return out
+
+    @cached_property
+    def modal_states(self):
+        """(η, η̇) at every step start and at the end, (states, n) each, in `form`'s modes;
+        None for a run whose steps each have their own (`step_forms`)."""
+        if self._starts is not None:
+            return None
+        R = self.record
+        return (np.concatenate((R.eta, self.eta_end[None])), np.concatenate((R.vel, self.vel_end[None])))
 
     @cached_property
     def events(self):

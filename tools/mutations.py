@@ -171,7 +171,7 @@ MUTATIONS = (
     Mutation("clamped frame: a split serves six steps", "fem_impact/solvers/kernel/relinearised.py",
              "STEPS_PER_SPLIT = 2\n", "STEPS_PER_SPLIT = 6\n",
              "a clamped frame's split serves six steps, beyond the two validated: e drifts past "
-             "the documented accuracy (1.4e-8 at 40 modes)",
+             "the documented accuracy (1.4e-8 at 40 modes, measured with six)",
              ("tests/validation/test_clamped_frame.py", "tests/unit/test_relinearised.py")),
     Mutation("clamped frame: later steps of a split start from its first", "fem_impact/solvers/kernel/relinearised.py",
              "                          if j else np.concatenate([x, xd]))",

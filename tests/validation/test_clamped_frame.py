@@ -1,5 +1,6 @@
-"""The clamped pendulum frame (docs/kernel.md §5): every step split at its own
-configuration, so the steps do not follow the frame's coupled mode, and e stays exact."""
+"""The clamped pendulum frame (docs/kernel.md §5): re-split at its own configuration as
+the run goes (a split for two steps here), so the steps do not follow the frame's coupled
+mode, and e stays exact."""
 
 import sys
 from pathlib import Path
@@ -17,11 +18,11 @@ SCENE = "transverse-rigid"
 def test_clamped_frame_is_exact_and_its_steps_do_not_follow_the_frame_mode():
     """10 and 40 cantilever modes (ω_c 1.2e6 → 2.0e7 rad/s, 16×), default rtol 1e-6: e
     within 1e-8 of DOP853 at rtol 1e-10 (the documented accuracy of e at the default,
-    docs/kernel.md §3; the reference's own error is ~1e-11; measured 8.0e-10 and 1.5e-9),
+    docs/kernel.md §3; the reference's own error is ~1e-11; measured 3.2e-10 and 2.5e-9),
     and the steps less than double (measured 120 → 151, the flight to separation for good
     included), where steps that resolve the coupled mode (h ≤ 6.7/ω_c, the kernel before)
     would take 16× more. The energy balance closes to 1e-7 of the energy that moves (rtol
-    1e-6; measured 8e-10 and 2.6e-8)."""
+    1e-6; measured 7e-10 and 1.5e-8)."""
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from clamped_frame import frame_figures
     steps, frames = [], []
@@ -42,7 +43,7 @@ def test_clamped_frame_is_exact_and_its_steps_do_not_follow_the_frame_mode():
 def test_damped_clamped_frame_matches_dop853():
     """Modal damping ζ = 0.001 on the cantilever modes: each step's form carries its own
     damping (diagonal and off-diagonal parts, docs/kernel.md §5); e within 1e-8 of DOP853
-    at rtol 1e-10 (measured 5.6e-10) and the ledger's modal damping closes the balance."""
+    at rtol 1e-10 (measured 1.6e-9) and the ledger's modal damping closes the balance."""
     damped = ["bodies.beam.modes.damping_ratio=0.001"]
     run = fem_impact.simulate(fem_impact.load_scene(SCENE, damped + ["solver.jit=false"]))
     ref = fem_impact.simulate(fem_impact.load_scene(SCENE, damped + [

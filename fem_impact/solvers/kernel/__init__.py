@@ -20,8 +20,8 @@ MAX_STEPS = 1_000_000
 
 def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     """Integrate `system` (its `kernel.form.build_form`) from t = 0 to the first of:
-    separated for good, t_end (s); a clamped frame's steps are split each at its own
-    configuration (`relinearised`)."""
+    separated for good, t_end (s); a clamped frame is re-split at its own configuration as
+    the run goes (`relinearised`)."""
     from fem_impact.solvers.kernel import jit as jitting
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory

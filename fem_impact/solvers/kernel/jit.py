@@ -243,7 +243,7 @@ def call(entry, *args):
     numba's performance hints (non-contiguous slices) must not become errors. Once it has
     a signature, a call compiles nothing (the arguments are built C-ordered, of fixed
     types: `linear_arguments`, `driver.nonlinear_arguments`), so it goes straight in: a
-    clamped frame calls it once a step."""
+    clamped frame calls it once a split (every one or two steps)."""
     if getattr(entry, "overloads", None):       # compiled (an `_Announced` entry compiles first)
         return entry(*args)
     import warnings

@@ -12,8 +12,8 @@ inertia beside the modes is below 1e-7 of I_O, past about 70 modes: `steps_per_s
 Over them M(x) − M(x_split) stays small against M(x_split), so the rest forcing is smooth
 and the steps no longer follow ω_c.
 
-Each split pays the form's rebuild (0.2 ms at 30 modes, 17–20 ms at 300, most of it the
-dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms`
+Each split pays the form's rebuild (0.15 ms at 30 modes, about 12 ms at 300, most of it
+the dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms`
 rebuilds it from its split configuration when a state inside the step is asked for
 (histories, VTK frames).
 """
@@ -47,18 +47,20 @@ def split_form(system, x, form):
 
 
 class StepForms:
-    """Step j's form of a re-linearised run, rebuilt from its split configuration."""
+    """Step j's form of a re-linearised run, rebuilt from its split configuration (once
+    for the steps that share it)."""
 
     def __init__(self, system, form, splits):
         self.system, self.form, self.splits = system, form, splits
         self._kept = OrderedDict()
 
     def __call__(self, j):
-        if j not in self._kept:
-            self._kept[j] = split_form(self.system, self.splits[j], self.form)
+        key = self.splits[j].tobytes()
+        if key not in self._kept:
+            self._kept[key] = split_form(self.system, self.splits[j], self.form)
             if len(self._kept) > FORMS_KEPT:
                 self._kept.popitem(last=False)
-        return self._kept[j]
+        return self._kept[key]
 
 
 def steps_per_split(system):

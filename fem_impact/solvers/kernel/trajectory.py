@@ -26,8 +26,8 @@ END_REASONS = {1: "contact", 2: "separated for good", 3: "time limit",
 
 
 class KernelTrajectory:
-    """`step_forms`, `starts`: for a run whose steps each have their own modal form
-    (`relinearised`): step j's form (a callable of j) and the physical states [x, ẋ] at every
+    """`step_forms`, `starts`: for a run whose steps have modal forms of their own (a split
+    for one or two steps, `relinearised`): step j's form (a callable of j) and the physical states [x, ẋ] at every
     step start and at the end (steps + 1, 2n); otherwise every step is in `form`'s modes."""
 
     def __init__(self, form, output, rtol, compiled=False, step_forms=None, starts=None):
@@ -119,7 +119,7 @@ class KernelTrajectory:
     @cached_property
     def modal_states(self):
         """(η, η̇) at every step start and at the end, (states, n) each, in `form`'s modes;
-        None for a run whose steps each have their own (`step_forms`)."""
+        None for a run whose steps have forms of their own (`step_forms`)."""
         if self._starts is not None:
             return None
         R = self.record

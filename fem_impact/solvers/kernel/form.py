@@ -158,7 +158,7 @@ def _modal_form(system, coupled=True, q=None) -> Form:
     w_e = np.sqrt(K[e_idx] / m_e)
     z_e = Cd[e_idx] / (2.0 * m_e * w_e)
     if r_idx.size:
-        M_r = M0[np.ix_(r_idx, r_idx)]
+        M_r = M0 if r_idx.size == M0.shape[0] else M0[np.ix_(r_idx, r_idx)]   # a clamped frame: all
         w_r, phi_r = _eigen(M_r, K[r_idx])
         z_r, proportional, damping_off = _modal_damping(w_r, phi_r, Cd[r_idx])
         phi_r_inv = phi_r.T @ M_r

@@ -7,9 +7,9 @@ Per mode count (BLAS pinned to one thread): the frame's coupled frequency ω_c a
 reference inertia S/I_O, the CPU time of one split's rebuild, the kernel's steps and CPU
 time at the default rtol (best of `--repeats`, interpreted unless --jit), |e − e_ref|
 with e_ref from DOP853 at rtol 1e-12 (1e-10 above 100 modes, where rtol 1e-12 takes too
-long), and the energy error; then time(last)/time(first). With --steps-per-split, one row per count and value, every split
-serving that many steps whatever the frame's margin (the default serves two down to S/I_O
-= 1e-7, one below: `relinearised.steps_per_split`). The figures of docs/kernel.md §5 come
+long), and the energy error; then time(last)/time(first). With --steps-per-split, one
+row per count and value, every split serving that many steps whatever the frame's margin
+(the default serves two down to S/I_O = 1e-7, one below: `relinearised.steps_per_split`). The figures of docs/kernel.md §5 come
 from it. The kernel re-splits a clamped frame at its own configuration as it goes
 (`fem_impact.solvers.kernel.relinearised`), so its steps do not follow ω_c; DOP853's do
 (300 modes: minutes).

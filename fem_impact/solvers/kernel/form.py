@@ -181,9 +181,10 @@ def _modal_form(system, coupled=True, q=None) -> Form:
     Gr = G[system.free]
     g_modal = np.concatenate([phi_r.T @ Gr[r_idx], Gr[e_idx] * e_scale])
     phi_r, phi_r_inv = np.ascontiguousarray(phi_r), np.ascontiguousarray(phi_r_inv)
+    linear = system.structural("linear", lambda: is_linear(system))
     return Form(len(w), w, z, w == 0.0, len(r_idx), r_idx, e_idx, phi_r, phi_r_inv, e_scale,
                 np.array(beta).reshape(len(system.contacts), len(w)), np.array(offset),
-                g_modal, system.structural("linear", lambda: is_linear(system)) and proportional, proportional,
+                g_modal, linear and proportional, proportional,
                 np.nan, np.nan, np.nan, np.nan,
                 np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
                 bool(system.effects["modal_damping"]), Cd,

@@ -47,3 +47,62 @@ def test_a_split_serves_two_steps_above_the_margin_and_one_below():
         assert distinct == -(-result.trajectory.steps // per), modes
         shared = result.trajectory._form_of(0) is result.trajectory._form_of(1)
         assert shared == (per == 2)                  # a shared split is rebuilt once
+
+
+def _split_at_a_turned_configuration():
+    from fem_impact.model.system import build_system
+    from fem_impact.simulation import time_scales
+    from fem_impact.solvers.kernel.form import build_form
+    system = build_system(fem_impact.load_scene("transverse-rigid"))
+    form = build_form(system, *time_scales(system))
+    q = system.q_base.copy()
+    x = system.initial_state()[:system.nfree]
+    x[0] += 0.3                                   # the frame turned by 0.3 rad
+    x[1:4] += np.array([1e-4, -3e-5, 1e-5])       # and bent
+    q[system.free] = x
+    return system, form, q
+
+
+@pytest.mark.timeout(30)
+@pytest.mark.parametrize("direct", [False, True])
+def test_the_modes_of_a_split_are_mass_orthonormal_and_diagonalise_the_stiffness(direct):
+    """`form._eigen` (through numpy, and with LAPACK called directly as a split does) on a
+    clamped frame's M(q) at a turned, bent configuration (30 modes, S/I_O = 1.5e-6, M's
+    condition 2.4e7): Φᵀ M Φ = I to 1e-9 (the round-off ε·cond(M) ≈ 5e-9 bounds it;
+    measured 4.8e-11 and 3.0e-11) and Φᵀ K Φ = Ω² to 1e-9 of
+    ω_max² (measured 1.3e-15); the frequencies those of SciPy's generalized `eigh` to 1e-8
+    of ω_max (½ ε·cond(M) ≈ 3e-9 for any backward-stable solver; measured 1.6e-15). A
+    mass matrix that is not positive definite is refused by a LinAlgError that says so."""
+    import scipy.linalg as sla
+
+    from fem_impact.solvers.kernel.form import _eigen, reduced_linear_part
+    system, _, q = _split_at_a_turned_configuration()
+    M, K, _ = reduced_linear_part(system, q)
+    w, phi = _eigen(M, K, direct)
+    n = len(K)
+    assert np.max(np.abs(phi.T @ M @ phi - np.eye(n))) < 1e-9
+    assert np.max(np.abs(phi.T @ (K[:, None] * phi) - np.diag(w ** 2))) < 1e-9 * w.max() ** 2
+    reference = np.sqrt(np.clip(sla.eigh(np.diag(K), M, eigvals_only=True), 0.0, None))
+    assert np.max(np.abs(w - reference)) < 1e-8 * w.max()
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
+        _eigen(M - 2.0 * np.eye(n) * np.abs(np.diag(M)).max(), K, direct)
+
+
+@pytest.mark.timeout(30)
+def test_a_split_keeps_its_runs_partition_and_equals_a_form_found_from_scratch():
+    """`configuration_form` takes the diagonalised and decoupled coordinates and the coupled
+    period from its run's form instead of finding them from M(q) again, and calls LAPACK
+    directly: at a turned, bent configuration its frequencies, transforms and contact
+    gradients are those of a form built from scratch there (numpy's wrappers), each mode up
+    to its sign, within 1e-8 of each array's largest entry (the round-off ε·cond(M) ≈ 5e-9
+    bounds them; measured 2.2e-14 on ω, 1.3e-12 on Φ⁻¹)."""
+    from fem_impact.solvers.kernel.form import _modal_form, configuration_form
+    system, form, q = _split_at_a_turned_configuration()
+    split, scratch = configuration_form(system, form, q), _modal_form(system, q=q)
+    assert np.array_equal(split.r_idx, scratch.r_idx) and np.array_equal(split.e_idx, scratch.e_idx)
+    sign = np.sign(np.sum(split.phi_r * scratch.phi_r, axis=0))
+    for a, b in ((split.w, scratch.w), (split.phi_r * sign, scratch.phi_r),
+                 (split.phi_r_inv * sign[:, None], scratch.phi_r_inv),
+                 (split.beta * sign, scratch.beta)):
+        assert np.max(np.abs(a - b)) <= 1e-8 * np.abs(b).max()
+    assert split.speed == form.speed and split.coupled_period == form.coupled_period

@@ -96,14 +96,38 @@ def is_linear(system):
     return True
 
 
-def _eigen(M, K):
-    """Generalized eigenpairs of (K, M) with the rigid modes (K v = 0) set exactly to ω = 0."""
-    L = np.linalg.cholesky(M)
-    Linv = np.linalg.inv(L)
-    lam, V = np.linalg.eigh((Linv * K) @ Linv.T)
-    phi = Linv.T @ V
+def _eigen(M, K, direct=False):
+    """Generalized eigenpairs (ω rad/s, Φ with Φᵀ M Φ = I) of (diag K, M), the rigid modes
+    (K v = 0) set exactly to ω = 0. `direct` calls LAPACK without numpy's wrappers, which
+    cost a quarter of the solve at 30 modes: for a clamped frame's splits, which repeat it
+    every step or two (`configuration_form`); SciPy's LAPACK module is imported there only,
+    as scipy.linalg costs a fresh process 0.15 s that a run without splits need not pay."""
+    L_inv = _cholesky_inverse(M) if direct else np.linalg.inv(np.linalg.cholesky(M))
+    A = (L_inv * K) @ L_inv.T
+    lam, V = _symmetric_eigen(A) if direct else np.linalg.eigh(A)
     lam[:np.count_nonzero(K == 0.0)] = 0.0
-    return np.sqrt(np.clip(lam, 0.0, None)), phi
+    return np.sqrt(np.clip(lam, 0.0, None)), L_inv.T @ V
+
+
+def _cholesky_inverse(M):
+    """L⁻¹ of M = L Lᵀ by LAPACK's potrf and trtri."""
+    from scipy.linalg import lapack
+    L, info = lapack.dpotrf(M, lower=1, clean=1)
+    if info == 0:
+        L_inv, info = lapack.dtrtri(L, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"the reduced mass matrix is not positive definite (LAPACK info {info})")
+    return L_inv
+
+
+def _symmetric_eigen(A):
+    """(eigenvalues ascending, eigenvectors) of the symmetric A by LAPACK's syevd, the
+    routine numpy's eigh calls."""
+    from scipy.linalg import lapack
+    lam, V, info = lapack.dsyevd(A, compute_v=1, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"the modal eigen-solve did not converge (LAPACK info {info})")
+    return lam, V
 
 
 def _modal_damping(w, phi, C):
@@ -138,28 +162,32 @@ def build_form(system, speed, duration) -> Form:
 
 def configuration_form(system, form, q) -> Form:
     """The modal form of `system` at the full configuration q with the run's fields
-    (`RUN_FIELDS`) and coupled period taken from `form`: a clamped frame split at its own
-    configuration as its run goes (`relinearised`), which needs neither again."""
-    split = _modal_form(system, coupled=False, q=q)
-    return split._replace(coupled_period=form.coupled_period,
-                          **{name: getattr(form, name) for name in RUN_FIELDS})
+    (`RUN_FIELDS`) taken from `form`: a clamped frame split at its own configuration as
+    its run goes (`relinearised`)."""
+    split = _modal_form(system, q=q, run=form)
+    return split._replace(**{name: getattr(form, name) for name in RUN_FIELDS})
 
 
-def _modal_form(system, coupled=True, q=None) -> Form:
+def _modal_form(system, q=None, run=None) -> Form:
     """The Form at the full configuration q (default: t = 0) but for the impact's scales
     (speed, duration, force and energy scales, the contact laws, which read the approach
-    speed): NaN and None there; without `coupled`, its coupled period is NaN too."""
+    speed): NaN and None there. With `run`, the Form of the run it splits, it keeps that
+    run's diagonalised and decoupled coordinates (whatever M(q) couples beyond them is
+    forcing, as is all of M(x) − M(q) between splits) and coupled period, and its
+    eigen-solve calls LAPACK directly (`_eigen`); without, they are found from M(q)."""
     q0 = system.q_base if q is None else q
     M0, K, Cd = reduced_linear_part(system, q0)
-    free_mode = decoupled(M0) & (K > 0)
-    e_idx = np.nonzero(free_mode)[0]
-    r_idx = np.nonzero(~free_mode)[0]
+    if run is None:
+        free_mode = decoupled(M0) & (K > 0)
+        r_idx, e_idx = np.nonzero(~free_mode)[0], np.nonzero(free_mode)[0]
+    else:
+        r_idx, e_idx = run.r_idx, run.e_idx
     m_e = np.diag(M0)[e_idx]
     w_e = np.sqrt(K[e_idx] / m_e)
     z_e = Cd[e_idx] / (2.0 * m_e * w_e)
     if r_idx.size:
         M_r = M0 if r_idx.size == M0.shape[0] else M0[np.ix_(r_idx, r_idx)]   # a clamped frame: all
-        w_r, phi_r = _eigen(M_r, K[r_idx])
+        w_r, phi_r = _eigen(M_r, K[r_idx], direct=run is not None)
         z_r, proportional, damping_off = _modal_damping(w_r, phi_r, Cd[r_idx])
         phi_r_inv = phi_r.T @ M_r
     else:
@@ -188,7 +216,7 @@ def _modal_form(system, coupled=True, q=None) -> Form:
                 np.nan, np.nan, np.nan, np.nan,
                 np.array([c.stiffness for c in system.contacts]), bool(system.effects["gravity"]),
                 bool(system.effects["modal_damping"]), Cd,
-                coupled_period(system, w_r) if coupled else np.nan,
+                coupled_period(system, w_r) if run is None else run.coupled_period,
                 np.ascontiguousarray(damping_off), *(None,) * 5)
 
 

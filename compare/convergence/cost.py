@@ -27,13 +27,10 @@ MODAL = "modal-collocation"
 
 @contextlib.contextmanager
 def pinned_blas():
-    """BLAS on one thread while timing (threadpoolctl), if available."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        yield
-        return
-    with threadpool_limits(limits=1, user_api="blas"):
+    """BLAS on one thread while timing: every BLAS library of the process, SciPy's own
+    OpenBLAS included, which a clamped frame's splits call (`fem_impact.solvers.blas`)."""
+    from fem_impact.solvers.blas import controller
+    with controller().limit(limits=1, user_api="blas"):
         yield
 
 

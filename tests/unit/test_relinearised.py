@@ -35,8 +35,9 @@ def test_a_split_serves_two_steps_above_the_margin_and_one_below():
     """`relinearised.steps_per_split`: consecutive steps share a split two by two while the
     frame's scaled reference inertia beside the modes is at least 1e-7 (30 modes: 1.5e-6),
     and each step has its own below (100 modes: 4.1e-8), where a split serving two steps
-    moved e by 1.4e-8 at 300 modes (docs/kernel.md §5). Only the last call may end after
-    one step (separation for good); the steps that share a split share its rebuilt form."""
+    moved e by 1.4e-8 to 2.1e-8 at 300 modes (docs/kernel.md §5). Only the last call may
+    end after one step (separation for good); the steps that share a split share its
+    rebuilt form."""
     from fem_impact.solvers.kernel.relinearised import steps_per_split
     for modes, per in ((30, 2), (100, 1)):
         result = fem_impact.simulate(fem_impact.load_scene("transverse-rigid", [

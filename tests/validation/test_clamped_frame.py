@@ -19,10 +19,10 @@ def test_clamped_frame_is_exact_and_its_steps_do_not_follow_the_frame_mode():
     """10 and 40 cantilever modes (ω_c 1.2e6 → 2.0e7 rad/s, 16×), default rtol 1e-6: e
     within 1e-8 of DOP853 at rtol 1e-10 (the documented accuracy of e at the default,
     docs/kernel.md §3; the reference's own error is ~1e-11; measured 3.2e-10 and 2.5e-9),
-    and the steps less than double (measured 120 → 151, the flight to separation for good
+    and the steps less than double (measured 134 → 151, the flight to separation for good
     included), where steps that resolve the coupled mode (h ≤ 6.7/ω_c, the kernel before)
     would take 16× more. The energy balance closes to 1e-7 of the energy that moves (rtol
-    1e-6; measured 7e-10 and 1.5e-8)."""
+    1e-6; measured 5.5e-10 and 1.5e-8)."""
     sys.path.insert(0, str(ROOT / "benchmarks"))
     from clamped_frame import frame_figures
     steps, frames = [], []

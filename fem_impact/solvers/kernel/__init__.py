@@ -34,9 +34,11 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     if form.linear:
         output = _run_linear(form, eta, vel, active, float(t_end), float(rtol), int(max_steps), compiled)
     elif np.isfinite(form.coupled_period):
+        from fem_impact.solvers.blas import single_threaded_for
         from fem_impact.solvers.kernel.relinearised import run_relinearised
-        return run_relinearised(system, form, float(rtol), active, float(t_end), int(max_steps),
-                                nonlinear_entry(compiled), compiled)
+        with single_threaded_for(form.n):          # its splits repeat O(n³) calls: blas.py
+            return run_relinearised(system, form, float(rtol), active, float(t_end), int(max_steps),
+                                    nonlinear_entry(compiled), compiled)
     else:
         output = _run_nonlinear(form, system.layout, eta, vel, active, float(t_end), float(rtol),
                                 int(max_steps), compiled)

@@ -12,7 +12,7 @@ inertia beside the modes is below 1e-7 of I_O, past about 70 modes: `steps_per_s
 Over them M(x) − M(x_split) stays small against M(x_split), so the rest forcing is smooth
 and the steps no longer follow ω_c.
 
-Each split pays the form's rebuild (about 0.1 ms at 30 modes, 12 ms at 300, most of it
+Each split pays the form's rebuild (about 0.13 ms at 30 modes, 13 ms at 300, most of it
 the dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms`
 rebuilds it from its split configuration when a state inside the step is asked for
 (histories, VTK frames).

@@ -1,0 +1,45 @@
+"""BLAS on one thread while a clamped frame of many coordinates runs (docs/performance.md,
+"BLAS threads").
+
+A clamped frame's run rebuilds its modal form every step or two (`kernel.relinearised`):
+dense O(n³) calls (a Cholesky factor, products, a symmetric eigen-solve) of its n reduced
+coordinates, a few hundred times. OpenBLAS threads a level-3 call above about 64³
+multiply-adds, and on a machine of few cores its threads then spin, waking and sleeping
+at every call, more than they work: here the 80-mode clamped frame took 2.2 s of wall
+time and 4.4 s of CPU with numpy's default two threads, 0.25 s on one
+(`python benchmarks/blas_threads.py`). So such a run, of at least `PIN_SIZE` coordinates,
+runs with BLAS on one thread (threadpoolctl, a core dependency), and the caller's threads
+are restored after it. Nothing else is pinned: a smaller run's calls stay below the
+threshold, and the other scenes' few large calls gain from the threads or lose nothing
+(the benchmark: axial-rigid at 1000 modes 0.79× the pinned wall time, free beams 1.00×).
+"""
+
+from __future__ import annotations
+
+import contextlib
+
+PIN_SIZE = 64            # reduced coordinates from which a clamped frame's BLAS runs on one thread
+_CONTROLLER = []
+
+
+def controller():
+    """threadpoolctl's view of the BLAS libraries, found once per process (about 1 ms).
+    SciPy's own OpenBLAS (whose LAPACK the splits call) is loaded first, since the
+    controller only sees the libraries loaded when it is made; benchmarks pin through it
+    too (`compare.convergence.cost.pinned_blas`)."""
+    if not _CONTROLLER:
+        import scipy.linalg  # noqa: F401
+        from threadpoolctl import ThreadpoolController
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0]
+
+
+@contextlib.contextmanager
+def single_threaded_for(size):
+    """BLAS on one thread inside the block when `size` (reduced coordinates) is at least
+    PIN_SIZE (about 20 µs to set and restore)."""
+    if size < PIN_SIZE:
+        yield
+        return
+    with controller().limit(limits=1, user_api="blas"):
+        yield

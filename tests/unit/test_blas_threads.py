@@ -1,0 +1,49 @@
+"""A clamped frame of many coordinates runs with BLAS on one thread (fem_impact/solvers/blas.py)."""
+
+import pytest
+from threadpoolctl import threadpool_info, threadpool_limits
+
+import fem_impact
+from fem_impact.solvers import blas
+from fem_impact.solvers.kernel import relinearised
+
+
+def _threads_while_splitting(monkeypatch, scene):
+    """BLAS threads seen by the run's first split, with two allowed outside the run."""
+    seen = []
+    split_form = relinearised.split_form
+
+    def watched(*args):
+        seen.append({lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
+                     if lib["user_api"] == "blas"})
+        return split_form(*args)
+    monkeypatch.setattr(relinearised, "split_form", watched)
+    blas.controller()                  # SciPy's OpenBLAS loaded, as a run of this size loads it
+    with threadpool_limits(limits=2, user_api="blas"):
+        outside = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
+                   if lib["user_api"] == "blas"}
+        fem_impact.simulate(scene)
+        after = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
+                 if lib["user_api"] == "blas"}
+    if set(outside.values()) != {2}:
+        pytest.skip("BLAS allows one thread only on this machine: nothing to pin")
+    return outside, seen[0], after
+
+
+@pytest.mark.timeout(60)
+def test_a_clamped_frame_of_at_least_pin_size_coordinates_splits_on_one_blas_thread(monkeypatch):
+    """The clamped frame at 70 modes (71 coordinates ≥ PIN_SIZE = 64): one thread for every
+    BLAS library while it splits (two made the 80-mode run 14× slower in wall time,
+    docs/performance.md), the caller's two restored after the run."""
+    scene = fem_impact.load_scene("transverse-rigid", ["bodies.beam.modes.count=70"])
+    outside, inside, after = _threads_while_splitting(monkeypatch, scene)
+    assert inside and set(inside.values()) == {1}
+    assert after == outside
+
+
+@pytest.mark.timeout(60)
+def test_a_small_run_leaves_the_blas_threads_as_they_are(monkeypatch):
+    """The clamped frame at 30 modes (31 coordinates): no call of its splits reaches
+    OpenBLAS's threading threshold, so the threads are not touched."""
+    outside, inside, _ = _threads_while_splitting(monkeypatch, fem_impact.load_scene("transverse-rigid"))
+    assert inside == outside

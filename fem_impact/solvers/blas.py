@@ -8,8 +8,9 @@ multiply-adds, and on a machine of few cores its threads then spin, waking and s
 at every call, more than they work: here the 80-mode clamped frame took 2.2 s of wall
 time and 4.4 s of CPU with numpy's default two threads, 0.25 s on one
 (`python benchmarks/blas_threads.py`). So such a run, of at least `PIN_SIZE` coordinates,
-runs with BLAS on one thread (threadpoolctl, a core dependency), and the caller's threads
-are restored after it. Nothing else is pinned: a smaller run's calls stay below the
+runs with BLAS on one thread (threadpoolctl, a core dependency), as do the rebuilds of its
+steps' forms when a state inside a step is read (`relinearised.StepForms`), so that they
+are the run's; the caller's threads are restored after each. Nothing else is pinned: a smaller run's calls stay below the
 threshold, and the other scenes' few large calls gain from the threads or lose nothing
 (the benchmark: axial-rigid at 1000 modes 0.79× the pinned wall time, free beams 1.00×).
 """

@@ -10,6 +10,12 @@ from fem_impact.solvers.kernel import relinearised
 
 def _threads_while_splitting(monkeypatch, scene):
     """BLAS threads seen by the run's first split, with two allowed outside the run."""
+    return _threads_while(monkeypatch, lambda: fem_impact.simulate(scene))
+
+
+def _threads_while(monkeypatch, call):
+    """BLAS threads seen by the first `split_form` inside `call()`, with two allowed
+    outside it, and the threads before and after."""
     seen = []
     split_form = relinearised.split_form
 
@@ -22,7 +28,7 @@ def _threads_while_splitting(monkeypatch, scene):
     with threadpool_limits(limits=2, user_api="blas"):
         outside = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
                    if lib["user_api"] == "blas"}
-        fem_impact.simulate(scene)
+        call()
         after = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
                  if lib["user_api"] == "blas"}
     if set(outside.values()) != {2}:
@@ -33,7 +39,7 @@ def _threads_while_splitting(monkeypatch, scene):
 @pytest.mark.timeout(60)
 def test_a_clamped_frame_of_at_least_pin_size_coordinates_splits_on_one_blas_thread(monkeypatch):
     """The clamped frame at 70 modes (71 coordinates ≥ PIN_SIZE = 64): one thread for every
-    BLAS library while it splits (two made the 80-mode run 14× slower in wall time,
+    BLAS library while it splits (two made the 80-mode run about 9× slower in wall time,
     docs/performance.md), the caller's two restored after the run."""
     scene = fem_impact.load_scene("transverse-rigid", ["bodies.beam.modes.count=70"])
     outside, inside, after = _threads_while_splitting(monkeypatch, scene)
@@ -47,3 +53,13 @@ def test_a_small_run_leaves_the_blas_threads_as_they_are(monkeypatch):
     OpenBLAS's threading threshold, so the threads are not touched."""
     outside, inside, _ = _threads_while_splitting(monkeypatch, fem_impact.load_scene("transverse-rigid"))
     assert inside == outside
+
+
+@pytest.mark.timeout(60)
+def test_a_step_form_is_rebuilt_on_one_blas_thread_as_the_run_built_it(monkeypatch):
+    """A state inside a step of the 70-mode frame (histories, VTK frames) comes from that
+    step's form rebuilt from its split (`relinearised.StepForms`): on one BLAS thread too,
+    as the run built it, so that the rebuilt form is the run's."""
+    result = fem_impact.simulate(fem_impact.load_scene("transverse-rigid", ["bodies.beam.modes.count=70"]))
+    outside, inside, _ = _threads_while(monkeypatch, lambda: result.trajectory.sample([1e-6]))
+    assert inside and set(inside.values()) == {1}

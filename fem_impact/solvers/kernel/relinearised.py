@@ -24,6 +24,7 @@ from collections import OrderedDict
 
 import numpy as np
 
+from fem_impact.solvers.blas import single_threaded_for
 from fem_impact.solvers.kernel import control as ctl
 from fem_impact.solvers.kernel.driver import nonlinear_arguments
 from fem_impact.solvers.kernel.form import configuration_form, to_modal, to_physical
@@ -57,7 +58,8 @@ class StepForms:
     def __call__(self, j):
         key = self.splits[j].tobytes()
         if key not in self._kept:
-            self._kept[key] = split_form(self.system, self.splits[j], self.form)
+            with single_threaded_for(self.form.n):     # as the run built it (blas.py)
+                self._kept[key] = split_form(self.system, self.splits[j], self.form)
             if len(self._kept) > FORMS_KEPT:
                 self._kept.popitem(last=False)
         return self._kept[key]

@@ -24,4 +24,7 @@ def main(path):
 
 
 if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python tools/continuum_summary.py REPORT.json  (the report.json of a "
+                 "finished `fem-impact report`, e.g. fem-impact-report/report.json)")
     main(sys.argv[1])

@@ -1,7 +1,7 @@
 """`fem-impact sweep` and `fem-impact plot`: parameter sweeps and restitution maps.
 
     fem-impact sweep SCENE --vary PATH=V1,V2 [--vary PATH=linspace(a,b,n)] [--set PATH=V]
-                     [--out DIR] [--jobs N | --scheduler ADDRESS|local] [--plot] [--quiet]
+                     [--out DIR] [--jobs N | --scheduler ADDRESS|local] [--plot] [-q]
     fem-impact sweep SCENE --sample N [--seed S] --vary PATH=a:b [--vary PATH=a:b] ...
     fem-impact plot DIR
 
@@ -10,6 +10,8 @@ again computes only the missing ones.
 """
 
 from __future__ import annotations
+
+import argparse
 
 import sys
 from pathlib import Path
@@ -49,7 +51,9 @@ def register(subparsers):
     sweep.add_argument("--retry-errors", action="store_true",
                        help="recompute the stored points whose status is error")
     sweep.add_argument("--fresh", action="store_true", help="discard the stored results first")
-    sweep.add_argument("--quiet", action="store_true", help="no progress and no summary")
+    # -q as on every subcommand; SUPPRESS keeps a -q given before the subcommand
+    sweep.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                       help="no progress and no summary")
     sweep.set_defaults(handler=sweep_command)
     plot = subparsers.add_parser("plot", help="the restitution map of a sweep folder",
                                  description="Write DIR/map.png and DIR/map.csv from a sweep's "

@@ -1,6 +1,7 @@
 """CLI manners: --version, python -m fem_impact, -q, Ctrl-C, non-UTF-8 consoles, scenes
 --json/--show, run --csv/--plot/--vtk messages, status on terminals only."""
 
+import argparse
 import io
 import json
 import os
@@ -190,3 +191,17 @@ def test_cp1252_console_other_writers_fall_back_too(monkeypatch):
     sys.stdout.flush()
     text = raw.getvalue().decode("cp1252")
     assert "axial-free" in text and text.endswith("einf of theta_dot\n")
+
+
+@pytest.mark.timeout(30)
+def test_every_subcommand_takes_quiet_after_it_and_keeps_it_before():
+    """`-q` after any subcommand (sweep defines its own, with its own help), and a `-q`
+    before the subcommand is not reset by the subcommand's default."""
+    from fem_impact.cli.commands import build_parser
+    parser = build_parser(plugins=True)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, subparser in sub.choices.items():
+        assert "-q" in subparser._option_string_actions, name
+    assert parser.parse_args(["sweep", "axial-free", "-q"]).quiet is True
+    assert parser.parse_args(["-q", "sweep", "axial-free"]).quiet is True
+    assert parser.parse_args(["sweep", "axial-free"]).quiet is False

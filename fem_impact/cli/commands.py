@@ -11,6 +11,8 @@ Exit codes: 0 done, 1 simulation failed, 2 bad input, 130 interrupted (Ctrl-C).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import os
 import sys
@@ -221,10 +223,24 @@ def build_parser(plugins=True) -> argparse.ArgumentParser:
     return parser
 
 
+def _parse(argv):
+    """The parsed command line. A built-in command is parsed without the plugin commands;
+    if that fails, the error is given by the full parser, whose usage names every command."""
+    if _needs_plugins(argv):
+        return build_parser(True).parse_args(argv)
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            return build_parser(False).parse_args(argv)
+    except SystemExit as exc:
+        if exc.code == 0:
+            raise
+    return build_parser(True).parse_args(argv)
+
+
 def _main(argv) -> int:
     from numpy.linalg import LinAlgError
     try:
-        args = build_parser(_needs_plugins(argv)).parse_args(argv)
+        args = _parse(argv)
         code = args.handler(args)
         sys.stdout.flush()            # a full disk shows here, not at exit
         return code

@@ -205,3 +205,15 @@ def test_every_subcommand_takes_quiet_after_it_and_keeps_it_before():
     assert parser.parse_args(["sweep", "axial-free", "-q"]).quiet is True
     assert parser.parse_args(["-q", "sweep", "axial-free"]).quiet is True
     assert parser.parse_args(["sweep", "axial-free"]).quiet is False
+
+
+@pytest.mark.timeout(30)
+def test_a_bad_built_in_command_line_names_every_command_in_its_usage(capsys):
+    """A built-in command is parsed without the plugin commands (modes, report); its
+    error still shows the usage of them all, once."""
+    with pytest.raises(SystemExit) as exit_:
+        main(["sweep", "axial-free", "--no-such-option"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("usage:") == 1 and "modes" in err and "report" in err
+    assert "unrecognized arguments: --no-such-option" in err

@@ -12,7 +12,6 @@ again computes only the missing ones.
 from __future__ import annotations
 
 import argparse
-
 import sys
 from pathlib import Path
 

@@ -107,3 +107,19 @@ def test_a_split_keeps_its_runs_partition_and_equals_a_form_found_from_scratch()
                  (split.beta * sign, scratch.beta)):
         assert np.max(np.abs(a - b)) <= 1e-8 * np.abs(b).max()
     assert split.speed == form.speed and split.coupled_period == form.coupled_period
+
+
+@pytest.mark.timeout(60)
+def test_a_long_clamped_run_says_once_that_it_is_still_running(monkeypatch, capsys):
+    """Past LONG_RUN_NOTICE_S of wall time (here 0 s) a clamped-frame run prints one line
+    on stderr: its size, the splits so far and its simulated time against the contact's;
+    a run shorter than the threshold prints nothing."""
+    from fem_impact.solvers.kernel import relinearised
+    scene = fem_impact.load_scene("transverse-rigid", ["solver.jit=false"])
+    fem_impact.simulate(scene)
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(relinearised, "LONG_RUN_NOTICE_S", 0.0)
+    fem_impact.simulate(scene)
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 1 and "still running" in lines[0]
+    assert "31 coordinates" in lines[0] and "1 split so far" in lines[0]

@@ -20,6 +20,8 @@ rebuilds it from its split configuration when a state inside the step is asked f
 
 from __future__ import annotations
 
+import sys
+import time
 from collections import OrderedDict
 
 import numpy as np
@@ -35,6 +37,7 @@ from fem_impact.solvers.kernel.record import ROW_DAMPING, ROW_T0, ROW_VISCOUS, r
 # the pendulum; one below, where e grows sensitive to a split's reach (docs/kernel.md §5)
 STEPS_PER_SPLIT = 2
 SHARED_SPLIT_MARGIN = 1e-7
+LONG_RUN_NOTICE_S = 30.0  # s of wall time after which a run says it is still running
 FORMS_KEPT = 4           # rebuilt step forms kept by a trajectory (states are read in time order)
 
 
@@ -65,6 +68,30 @@ class StepForms:
         return self._kept[key]
 
 
+class LongRunNotice:
+    """One line on stderr once a run has taken `LONG_RUN_NOTICE_S` of wall time: a clamped
+    frame's cost grows like n³ in its coordinates (1000 modes: minutes), and a Python
+    caller has no other sign of progress. It reports what is known (splits so far, the
+    simulated time against the contact's), no forecast: the steps stop being flat with
+    the mode count somewhere past 300 modes (docs/kernel.md §5)."""
+
+    def __init__(self, form):
+        self.form, self.start, self.splits, self.told = form, time.perf_counter(), 0, False
+
+    def __call__(self, t):
+        self.splits += 1
+        elapsed = time.perf_counter() - self.start
+        if self.told or elapsed < LONG_RUN_NOTICE_S:
+            return
+        self.told = True
+        splits = f"{self.splits} split{'s' * (self.splits != 1)}"
+        print(f"fem-impact: still running after {elapsed:.0f} s: a clamped frame of {self.form.n} "
+              f"coordinates rebuilds its modal form at every split, at a cost that grows like n³ "
+              f"(docs/kernel.md §5); {splits} so far, simulated time {t:.3g} s against a "
+              f"contact of about {self.form.duration:.3g} s. Fewer modes run much faster.",
+              file=sys.stderr, flush=True)
+
+
 def steps_per_split(system):
     """How many steps one split serves: STEPS_PER_SPLIT while every turning body's scaled
     reference inertia beside its modes is at least SHARED_SPLIT_MARGIN, else 1."""
@@ -87,7 +114,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
     t, h, damping, viscous, code = 0.0, 0.0, 0.0, 0.0, ctl.END_STEPS
     rows, rests, splits, starts, events = [], [], [], [], []
     c_eta, c_vel, c_u = row_layout(form.n, K, form.memory0.shape[1])[:3]
-    per_split = steps_per_split(system)
+    per_split, notice = steps_per_split(system), LongRunNotice(form)
     while len(rows) < max_steps and code == ctl.END_STEPS:
         if t >= t_end:
             code = ctl.END_TIME
@@ -118,6 +145,7 @@ def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compil
             ever = True
         t, damping, viscous = t + dt, damping + d, viscous + v
         x, xd = to_physical(F, eta1), to_physical(F, vel1)
+        notice(t)
     steps = len(rows)
     rows = np.array(rows).reshape(steps, row_width(form.n, K, form.memory0.shape[1]))
     record = _record(form, steps, rows, np.array(rests).reshape(steps, 4, form.n),

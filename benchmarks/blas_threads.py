@@ -44,7 +44,7 @@ def with_threads(call):
 def one_thread(call):
     """`call` with BLAS on one thread."""
     def run():
-        with blas.controller().limit(limits=1, user_api="blas"):
+        with blas.one_thread():
             return call()
     return run
 

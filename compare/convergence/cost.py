@@ -29,8 +29,8 @@ MODAL = "modal-collocation"
 def pinned_blas():
     """BLAS on one thread while timing: every BLAS library of the process, SciPy's own
     OpenBLAS included, which a clamped frame's splits call (`fem_impact.solvers.blas`)."""
-    from fem_impact.solvers.blas import controller
-    with controller().limit(limits=1, user_api="blas"):
+    from fem_impact.solvers.blas import one_thread
+    with one_thread():
         yield
 
 

@@ -35,12 +35,13 @@ def controller():
     return _CONTROLLER[0]
 
 
-@contextlib.contextmanager
+def one_thread():
+    """A context with every BLAS library of the process on one thread, restored after it
+    (about 20 µs to set and restore)."""
+    return controller().limit(limits=1, user_api="blas")
+
+
 def single_threaded_for(size):
-    """BLAS on one thread inside the block when `size` (reduced coordinates) is at least
-    PIN_SIZE (about 20 µs to set and restore)."""
-    if size < PIN_SIZE:
-        yield
-        return
-    with controller().limit(limits=1, user_api="blas"):
-        yield
+    """`one_thread()` when `size` (reduced coordinates) is at least PIN_SIZE, else a
+    context that changes nothing."""
+    return one_thread() if size >= PIN_SIZE else contextlib.nullcontext()

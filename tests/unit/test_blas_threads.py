@@ -8,6 +8,11 @@ from fem_impact.solvers import blas
 from fem_impact.solvers.kernel import relinearised
 
 
+def _blas_threads():
+    """{library path: threads} of every BLAS library loaded."""
+    return {lib["filepath"]: lib["num_threads"] for lib in threadpool_info() if lib["user_api"] == "blas"}
+
+
 def _threads_while_splitting(monkeypatch, scene):
     """BLAS threads seen by the run's first split, with two allowed outside the run."""
     return _threads_while(monkeypatch, lambda: fem_impact.simulate(scene))
@@ -20,17 +25,14 @@ def _threads_while(monkeypatch, call):
     split_form = relinearised.split_form
 
     def watched(*args):
-        seen.append({lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
-                     if lib["user_api"] == "blas"})
+        seen.append(_blas_threads())
         return split_form(*args)
     monkeypatch.setattr(relinearised, "split_form", watched)
     blas.controller()                  # SciPy's OpenBLAS loaded, as a run of this size loads it
     with threadpool_limits(limits=2, user_api="blas"):
-        outside = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
-                   if lib["user_api"] == "blas"}
+        outside = _blas_threads()
         call()
-        after = {lib["filepath"]: lib["num_threads"] for lib in threadpool_info()
-                 if lib["user_api"] == "blas"}
+        after = _blas_threads()
     if set(outside.values()) != {2}:
         pytest.skip("BLAS allows one thread only on this machine: nothing to pin")
     return outside, seen[0], after

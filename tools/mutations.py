@@ -188,6 +188,10 @@ MUTATIONS = (
              "a clamped frame of many coordinates splits with BLAS's threads spinning (about 9× "
              "the wall time at 80 modes)",
              ("tests/unit/test_blas_threads.py",)),
+    Mutation("numba's BLAS probe not deferred", "fem_impact/solvers/kernel/jit.py",
+             "    linalg.ensure_blas = lambda: None\n", "    pass\n",
+             "every process that loads a compiled entry imports scipy.linalg (about 0.16 s of CPU)",
+             ("tests/unit/test_jit.py",)),
     Mutation("energy loop without gravity", "fem_impact/model/motion.py",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q) + gravity_potential(L, q)",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q)",

@@ -49,17 +49,18 @@ def unreleased(run):
     return after.alloc - before.alloc, (after.alloc - before.alloc) - (after.free - before.free)
 
 
-out = []
+out, lazy = [], []
 for scene, overrides in json.loads(sys.argv[1]):
     plain = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=false"]))
     fast = fem_impact.simulate(fem_impact.load_scene(scene, overrides + ["solver.jit=true"]))
+    lazy.append("scipy.linalg" not in sys.modules)     # numba's BLAS probe deferred (jit.py)
     out.append([scene, plain.e, fast.e, int(plain.trajectory.record.active.any(axis=1).sum()),
                 int(fast.trajectory.record.active.any(axis=1).sum()),
                 plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
                 bool(fast.trajectory.form.linear), plain.energy_error, plain.conservation,
                 fast.conservation, unreleased(lambda: fem_impact.simulate(
                     fem_impact.load_scene(scene, overrides + ["solver.jit=true"])))])
-print(json.dumps(out))
+print(json.dumps({"cases": out, "no_scipy_linalg": lazy}))
 """
 COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
 
@@ -70,8 +71,13 @@ def compare_in_a_child(cases, timeout, linear):
     done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(cases)], capture_output=True,
                           text=True, timeout=timeout, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
     assert done.returncode == 0, done.stderr[-2000:]
+    printed = json.loads(done.stdout)
+    if linear:
+        # the compiled core loaded without scipy.linalg (jit.defer_blas_probe): nothing in a
+        # linear run, interpreted or compiled, imports it
+        assert printed["no_scipy_linalg"][0], "a compiled linear run imported scipy.linalg"
     for (scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear,
-         plain_energy, plain_kept, fast_kept, (allocated, unreleased)) in json.loads(done.stdout):
+         plain_energy, plain_kept, fast_kept, (allocated, unreleased)) in printed["cases"]:
         assert is_linear == linear and fast_c and not plain_c
         assert allocated > 0 and unreleased == 0, (scene, allocated, unreleased)
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene

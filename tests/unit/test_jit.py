@@ -101,3 +101,25 @@ def test_compiled_products_are_the_products(shapes):
     a, b = (rng.standard_normal(s) for s in shapes)
     loop = jit._matmul_loop(a, b)
     assert np.allclose(loop(a, b), a @ b, rtol=0, atol=1e-13)
+
+
+DEFERRED_PROBE = """
+import sys
+from fem_impact.solvers.kernel import jit
+jit.defer_blas_probe()
+import numba.np.arraymath as arraymath, numba.np.linalg as linalg
+print(arraymath._HAVE_BLAS, arraymath.ensure_blas is linalg.ensure_blas, "scipy.linalg" in sys.modules)
+"""
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_numba_loads_without_importing_scipy_linalg_and_still_knows_blas():
+    # a fresh process (this one has long imported scipy.linalg): numba's array functions
+    # are in, they say BLAS is there (SciPy is a core dependency), the probe itself is
+    # back in place for typing a BLAS call, and scipy.linalg (0.16 s of CPU) is not loaded
+    import subprocess
+    import sys
+    done = subprocess.run([sys.executable, "-c", DEFERRED_PROBE], capture_output=True, text=True,
+                          timeout=50, check=True)
+    assert done.stdout.split() == ["True", "True", "False"], done.stderr[-2000:]

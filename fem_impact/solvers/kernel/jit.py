@@ -119,6 +119,7 @@ def compiled_entry(kind: str = "linear"):
     cache on its first call in the process; a cold cache is announced on stderr."""
     if kind in _COMPILED:
         return _COMPILED[kind]
+    defer_blas_probe()
     import numba
     from fem_impact.solvers.kernel.cache_heal import heal_on_load
     _register_jitable()
@@ -167,6 +168,32 @@ def compiled_loop(func):
     return lambda *args: call(entry, *args)
 
 
+def defer_blas_probe():
+    """Import numba's implementations of numpy's array functions without the BLAS probe
+    they run at import; the probe's answer is known (SciPy is a core dependency).
+
+    `numba.np.arraymath` imports `scipy.linalg` when it is imported, to learn whether a
+    compiled `np.dot` may call BLAS: about 0.16 s of CPU in every process that loads a
+    compiled entry, and the linear core calls no BLAS. Nothing is lost: typing a BLAS call
+    still runs the probe, and numba's helpers import SciPy's BLAS or LAPACK at a compiled
+    call's first use (the nonlinear loop's `np.linalg.solve`). Where numba is already
+    loaded, or does not read as expected, its probe runs as it always did."""
+    if "numba.np.arraymath" in sys.modules:
+        return
+    try:
+        import numba.np.linalg as linalg
+        probe = linalg.ensure_blas
+    except (ImportError, AttributeError):
+        return
+    linalg.ensure_blas = lambda: None
+    try:
+        import numba.np.arraymath as arraymath
+    finally:
+        linalg.ensure_blas = probe
+    if getattr(arraymath, "ensure_blas", None) is not None:
+        arraymath.ensure_blas = probe
+
+
 def _register_jitable():
     """Make every kernel function callable from compiled code; `basis.fill`, which from
     Python calls a compiled `fill_slot`, runs as `basis.fill_slot` there."""
@@ -200,6 +227,7 @@ def compiled_function(func):
         return func
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
+        defer_blas_probe()
         import numba
         from fem_impact.solvers.kernel.cache_heal import heal_on_load
         _register_jitable()

@@ -192,6 +192,11 @@ MUTATIONS = (
              "    linalg.ensure_blas = lambda: None\n", "    pass\n",
              "every process that loads a compiled entry imports scipy.linalg (about 0.16 s of CPU)",
              ("tests/unit/test_jit.py",)),
+    Mutation("BLAS pin released by the first run out", "fem_impact/solvers/blas.py",
+             "            if _PINNED[0] == 0:\n", "            if True:\n",
+             "two overlapping runs: the first to end gives BLAS its threads back while the other "
+             "still splits",
+             ("tests/unit/test_blas_threads.py",)),
     Mutation("energy loop without gravity", "fem_impact/model/motion.py",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q) + gravity_potential(L, q)",
              "        total = kinetic_energy(L, q, qd) + strain_energy(L, q)",

@@ -13,14 +13,22 @@ steps' forms when a state inside a step is read (`relinearised.StepForms`), so t
 are the run's; the caller's threads are restored after each. Nothing else is pinned: a smaller run's calls stay below the
 threshold, and the other scenes' few large calls gain from the threads or lose nothing
 (the benchmark: axial-rigid at 1000 modes 0.79× the pinned wall time, free beams 1.00×).
+
+BLAS's thread count is the process's, not a thread's: two runs in two threads share it.
+So the pin is counted: the first run in sets one thread, the last one out restores the
+threads it found, whatever order they end in (a run that ended first must not give the
+other its threads back in the middle of its splits).
 """
 
 from __future__ import annotations
 
 import contextlib
+import threading
 
 PIN_SIZE = 64            # reduced coordinates from which a clamped frame's BLAS runs on one thread
 _CONTROLLER = []
+_PIN_LOCK = threading.Lock()
+_PINNED = []             # while some context holds the pin: [contexts inside, threadpoolctl's limiter]
 
 
 def controller():
@@ -35,10 +43,24 @@ def controller():
     return _CONTROLLER[0]
 
 
+@contextlib.contextmanager
 def one_thread():
-    """A context with every BLAS library of the process on one thread, restored after it
-    (about 20 µs to set and restore)."""
-    return controller().limit(limits=1, user_api="blas")
+    """A context with every BLAS library of the process on one thread; the threads found by
+    the first of overlapping contexts (nested, or in other threads) are restored when the
+    last of them ends (about 20 µs to set and restore)."""
+    with _PIN_LOCK:
+        if _PINNED:
+            _PINNED[0] += 1
+        else:
+            _PINNED[:] = [1, controller().limit(limits=1, user_api="blas")]
+    try:
+        yield
+    finally:
+        with _PIN_LOCK:
+            _PINNED[0] -= 1
+            if _PINNED[0] == 0:
+                _PINNED.pop(1).restore_original_limits()
+                _PINNED.clear()
 
 
 def single_threaded_for(size):

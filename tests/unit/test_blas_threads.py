@@ -65,3 +65,28 @@ def test_a_step_form_is_rebuilt_on_one_blas_thread_as_the_run_built_it(monkeypat
     result = fem_impact.simulate(fem_impact.load_scene("transverse-rigid", ["bodies.beam.modes.count=70"]))
     outside, inside, _ = _threads_while(monkeypatch, lambda: result.trajectory.sample([1e-6]))
     assert inside and set(inside.values()) == {1}
+
+
+@pytest.mark.timeout(30)
+def test_overlapping_pins_restore_the_threads_when_the_last_one_ends():
+    """Two runs that overlap (two threads of the caller's) share the process's BLAS
+    threads: the pin is held from the first one in to the last one out, whichever ends
+    first, then the caller's threads are back. The overlap is played in this thread
+    (OpenBLAS here ignores a worker thread's limit once the main thread has set one)."""
+    blas.controller()
+    with threadpool_limits(limits=2, user_api="blas"):
+        outside = _blas_threads()
+        if set(outside.values()) != {2}:
+            pytest.skip("BLAS allows one thread only on this machine: nothing to pin")
+        first, second = blas.one_thread(), blas.one_thread()
+        first.__enter__()
+        second.__enter__()
+        first.__exit__(None, None, None)            # the first run in ends first
+        # one pin per context would give the threads back here, in the middle of the
+        # second run's splits, and leave the process on one thread after it
+        assert set(_blas_threads().values()) == {1}
+        second.__exit__(None, None, None)
+        assert _blas_threads() == outside
+        with blas.one_thread(), blas.one_thread():   # nested alike
+            assert set(_blas_threads().values()) == {1}
+        assert _blas_threads() == outside

@@ -17,6 +17,7 @@ import json
 import sys
 
 from fem_impact import builtin_scenes
+from fem_impact.scene.fields import did_you_mean
 from fem_impact.modal import MASS_MATRICES
 from fem_impact.modal.modeset import ALL_FAMILIES as FAMILIES
 
@@ -171,7 +172,8 @@ def _requests(args) -> list[dict]:
             if args.length is not None:
                 spec["length"] = args.length
         return specs
-    raise ValueError(f"unknown family or scene {args.target!r}: use a family "
+    hint = did_you_mean(args.target, list(FAMILIES) + list(builtin_scenes()))
+    raise ValueError(f"unknown family or scene {args.target!r}{hint}: use a family "
                      f"({', '.join(FAMILIES)}), a built-in scene ({', '.join(builtin_scenes())}) "
                      "or a .toml scene file")
 

@@ -11,7 +11,7 @@ def format_result(result) -> str:
     d = result.to_dict()
     lines = [
         f"scene {d['scene']}: e = {d['e']:.6f} (rigid-body-equivalent velocities)",
-        f"  e from reference velocities = {d['e_reference_velocities']:.6g}"
+        f"  e from reference velocities = {d['e_reference_velocities']:.6f}"
         if d["e_reference_velocities"] is not None else "  e from reference velocities: n/a",
         f"  contact: {d['impacts']} interval(s), duration {d['contact_duration_s'] * 1e3:.5g} ms, "
         f"peak force {d['peak_force_N']:.6g} N, peak indentation {d['peak_indentation_m'] * 1e6:.5g} µm",

@@ -53,15 +53,21 @@ def write_csv(hist, path) -> None:
         np.savetxt(tmp, data, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
 
 
-def check_plot_path(path, option: str = "--plot") -> str:
-    """The figure format of `path` (its suffix), refused early (before a long run) when
-    matplotlib is missing (naming the extra to install) or cannot write that format."""
+def require_matplotlib(option: str = "--plot", note: str = ""):
+    """matplotlib's FigureCanvasBase, or a SceneError of `option` naming the extra that
+    installs it (every plot of the CLI: a run's, a sweep's map); `note` ends the message."""
     try:
         from matplotlib.backend_bases import FigureCanvasBase
     except ImportError:
         raise SceneError(option, "plotting needs matplotlib: "
-                         f"pip install \"fem-impact[{PLOT_EXTRA}]\"") from None
-    formats = FigureCanvasBase.get_supported_filetypes()
+                         f"pip install \"fem-impact[{PLOT_EXTRA}]\"{note}") from None
+    return FigureCanvasBase
+
+
+def check_plot_path(path, option: str = "--plot") -> str:
+    """The figure format of `path` (its suffix), refused early (before a long run) when
+    matplotlib is missing (naming the extra to install) or cannot write that format."""
+    formats = require_matplotlib(option).get_supported_filetypes()
     suffix = Path(path).suffix.lstrip(".").lower()
     if suffix not in formats:
         raise SceneError(option, f"cannot tell the figure format from {str(path)!r}; end the "

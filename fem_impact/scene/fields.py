@@ -78,15 +78,21 @@ def table_name(value, path):
     return value
 
 
+def did_you_mean(value, choices) -> str:
+    """" (did you mean 'x'?)" for the one of `choices` closest to a misspelt `value`
+    (difflib), or "" when none is close."""
+    near = difflib.get_close_matches(str(value), [str(c) for c in choices], n=1)
+    return f" (did you mean {near[0]!r}?)" if near else ""
+
+
 def check_keys(table: dict, allowed, path: str):
     if not isinstance(table, dict):
         raise SceneError(path, f"must be a table, got {type(table).__name__}")
     for key in table:
         if key not in allowed:
-            near = difflib.get_close_matches(key, list(allowed), n=1)
-            hint = f"; did you mean {near[0]!r}?" if near else ""
             raise SceneError(f"{path}.{clip(str(key))}" if path else clip(str(key)),
-                             f"unknown field{hint} Allowed here: {', '.join(sorted(allowed))}")
+                             f"unknown field{did_you_mean(key, allowed)}; allowed here: "
+                             f"{', '.join(sorted(allowed))}")
 
 
 def number(value, path, *, positive=False, nonnegative=False):
@@ -313,7 +319,8 @@ def vector2(value, path, *, unit=False):
 
 def choice(value, path, options):
     if value not in options:
-        raise SceneError(path, f"must be one of {', '.join(map(repr, options))}, got {shown(value)}")
+        raise SceneError(path, f"must be one of {', '.join(map(repr, options))}, got "
+                         f"{shown(value)}{did_you_mean(value, options)}")
     return value
 
 

@@ -45,9 +45,15 @@ def builtin_scene_text(name: str) -> str:
     """The TOML text of a built-in scene, comments included (`fem-impact scenes --show`)."""
     item = resources.files("fem_impact.scene.builtin") / f"{name}.toml"
     if not item.is_file():
-        raise SceneError("scene", f"unknown built-in scene {f.shown(name)}; built-ins: "
-                         f"{', '.join(builtin_scenes())}, or give a .toml file")
+        raise unknown_scene(name)
     return item.read_text(encoding="utf-8")
+
+
+def unknown_scene(name) -> SceneError:
+    """The error of a scene name that is no built-in (and no file)."""
+    scenes = builtin_scenes()
+    return SceneError("scene", f"unknown built-in scene {f.shown(name)}{f.did_you_mean(name, scenes)}; "
+                      f"built-ins: {', '.join(scenes)}, or give a .toml file")
 
 
 def read_scene_table(name_or_path) -> tuple[dict, str]:
@@ -70,8 +76,7 @@ def read_scene_table(name_or_path) -> tuple[dict, str]:
     else:
         data, source = _builtin_bytes(str(name_or_path)), f"built-in:{name_or_path}"
         if data is None:
-            raise SceneError("scene", f"unknown built-in scene {f.shown(name_or_path)}; "
-                             f"built-ins: {', '.join(builtin_scenes())}, or give a .toml file")
+            raise unknown_scene(name_or_path)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

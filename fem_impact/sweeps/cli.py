@@ -63,13 +63,15 @@ def register(subparsers):
 
 def sweep_command(args) -> int:
     from fem_impact.sweeps.grid import plan_from_options
+    from fem_impact.outputs.history_files import require_matplotlib
     from fem_impact.sweeps.maps import check_plottable
     from fem_impact.sweeps.run import SweepInterrupted, run_sweep
     if args.seed is not None and args.sample is None:
         raise SceneError("--seed", "applies to --sample N only")
     plan = plan_from_options(args.vary, args.sample, 0 if args.seed is None else args.seed)
-    if args.plot:
+    if args.plot:                         # refused before a point runs, as `run --plot` is
         check_plottable(plan.paths)
+        require_matplotlib()
     out = Path(args.out or f"sweep-{Path(args.scene).stem}")
     try:
         outcome = run_sweep(args.scene, plan, overrides=args.set, out=out, jobs=args.jobs,

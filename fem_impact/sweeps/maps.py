@@ -17,6 +17,7 @@ from pathlib import Path
 
 from fem_impact.outputs.atomic import atomic_path, write_text
 from fem_impact.errors import SceneError
+from fem_impact.outputs.history_files import require_matplotlib
 from fem_impact.sweeps import store
 from fem_impact.sweeps.table import typed_columns
 from fem_impact.sweeps.text import cell
@@ -40,6 +41,7 @@ def axis_label(path: str) -> str:
 
 
 def check_plottable(paths, kind: str = "grid"):
+    """A sweep of `paths` can be drawn: one or two of them (a line or a heat map)."""
     if not 1 <= len(paths) <= 2:
         raise SceneError("--plot", f"draws one or two varied paths (a line or a heat map); "
                          f"this sweep varies {len(paths)}: {', '.join(paths)}")
@@ -192,11 +194,7 @@ def write_maps(folder) -> list[Path]:
         axes, e = regular_grid(paths, columns)
         write_text(folder / MAP_CSV, map_csv_text(paths, axes, e), "--plot")
         written.append(folder / MAP_CSV)
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise SceneError("--plot", "the PNG needs matplotlib: pip install "
-                         "'fem-impact[report]' (map.csv is written)") from None
+    require_matplotlib(note=" (map.csv is written)" if written else "")
     target = folder / MAP_PNG
     with atomic_path(target, "--plot") as tmp:
         figure(meta, columns, axes, e).savefig(tmp, format="png", dpi=130)

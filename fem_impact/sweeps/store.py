@@ -96,6 +96,9 @@ def write_manifest(folder: Path, manifest: dict):
 
 def read_manifest(folder: Path) -> dict:
     path = Path(folder) / MANIFEST
+    if not Path(folder).is_dir():
+        raise SceneError(str(folder), "no such folder: give the folder a `fem-impact sweep "
+                         "--out` wrote")
     if not path.is_file():
         raise SceneError(str(folder), f"no {MANIFEST} here: not a folder written by "
                          "`fem-impact sweep --out`")

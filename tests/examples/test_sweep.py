@@ -140,6 +140,18 @@ def test_plot_refuses_three_paths_before_running(tmp_path):
     assert out.returncode == 2 and "--plot" in out.stderr and not (tmp_path / "results.csv").exists()
 
 
+def test_plot_without_matplotlib_is_refused_before_running(tmp_path):
+    """As `run --plot`: the missing extra is named before the first point, not after the
+    whole sweep (and the extra is `plot`, matplotlib alone)."""
+    blocked = ("import sys; sys.modules['matplotlib'] = sys.modules['matplotlib.backend_bases'] = None; "
+               "from fem_impact.cli import main; sys.exit(main())")
+    out = subprocess.run([sys.executable, "-c", blocked, "sweep", "axial-free", "--vary",
+                          "bodies.striker.velocity.0=1.0,2.0", "--set", FEW_MODES, "--out",
+                          str(tmp_path / "s"), "--plot"], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2 and 'pip install "fem-impact[plot]"' in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr and not (tmp_path / "s").exists()
+
+
 def test_parquet_and_python_api_hold_the_csv_values(tmp_path):
     pq = pytest.importorskip("pyarrow.parquet", reason="needs pyarrow: the test or parquet extra")
     table = fem_impact.sweep("axial-free", {"bodies.striker.velocity.0": [1.0, 2.5]},

@@ -257,6 +257,8 @@ def test_cli_table_json_and_errors(capsys):
     assert "element 'hermite'" in capsys.readouterr().err
     assert _cli(["modes", "no-such-family"]) == 2
     assert "unknown family or scene" in capsys.readouterr().err
+    assert _cli(["modes", "beam-cantilver"]) == 2
+    assert "(did you mean 'beam-cantilever'?)" in capsys.readouterr().err
 
 
 def test_cli_blended_mass(capsys):

@@ -69,6 +69,8 @@ radius = 0.01
     (["bodies.striker.mass=0"], "bodies.striker.mass", "positive"),
     (["bodies.rod.youngs_modulus=0"], "bodies.rod.youngs_modulus", "positive"),
     (['bodies.rod.modes.family="bar-pinned"'], "bodies.rod.modes.family", "one of"),
+    (['bodies.rod.modes.family="bar-free-fre"'], "bodies.rod.modes.family",
+     "did you mean 'bar-free-free'"),
     (["bodies.rod.modes.count=0"], "bodies.rod.modes.count", "at least 1"),
     (["contacts.impact.position=2.0"], "contacts.impact.position", "off the body"),
     (['contacts.impact.bodies=["striker", "wall"]'], "contacts.impact.bodies", "no body"),
@@ -89,6 +91,15 @@ def test_bad_input_names_the_field(override, field, words):
         load_scene("axial-free", override)
     assert info.value.field == field
     assert words in str(info.value)
+
+
+def test_a_misspelt_scene_name_gets_the_closest_built_in_and_a_far_one_none():
+    with pytest.raises(SceneError) as info:
+        load_scene("axial-fre")
+    assert info.value.field == "scene" and "(did you mean 'axial-free'?)" in str(info.value)
+    with pytest.raises(SceneError) as info:
+        load_scene("xyzzy")
+    assert "did you mean" not in str(info.value) and "built-ins: axial-free" in str(info.value)
 
 
 def test_fe_mass_matrix_reaches_the_mode_set():

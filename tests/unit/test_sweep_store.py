@@ -164,3 +164,10 @@ def test_axis_labels_carry_units():
     assert axis_label("bodies.striker.velocity.0") == "bodies.striker.velocity.0 (m/s)"
     assert axis_label("contacts.impact.stiffness") == "contacts.impact.stiffness (N/m^1.5)"
     assert axis_label("bodies.rod.modes.count") == "bodies.rod.modes.count (modes)"
+
+
+def test_a_missing_folder_and_a_folder_without_a_manifest_are_told_apart(tmp_path):
+    with pytest.raises(SceneError, match="no such folder"):
+        store.read_manifest(tmp_path / "nowhere")
+    with pytest.raises(SceneError, match="no sweep.toml here"):
+        store.read_manifest(tmp_path)

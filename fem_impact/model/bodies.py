@@ -16,7 +16,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from fem_impact.model import equations as eq
-from fem_impact.model.equations import rotation
+from fem_impact.model.equations import rotation  # noqa: F401 (A(θ), with J, for the callers of bodies)
 from fem_impact.errors import SceneError
 from fem_impact.modal import analytic_modes
 from fem_impact.scene.description import FlexibleBody, ModeSpec, RigidBody
@@ -168,8 +168,8 @@ class FlexibleModel:
         """(p, H about the frame origin, I about it, centre-of-mass offset from the origin)."""
         M_rr, M_rf, _ = self.inertia_rows(q)
         gen = M_rr @ qd[:3] + M_rf @ qd[3:]
-        c = self.first_moment(q[3:])
-        return gen[:2], gen[2], M_rr[2, 2], rotation(q[2]) @ c / self.mass
+        # M_rθ = A J c and J commutes with A, so the offset A c / m = Jᵀ M_rθ / m
+        return gen[:2], gen[2], M_rr[2, 2], np.array([M_rr[1, 2], -M_rr[0, 2]]) / self.mass
 
     def point(self, q, x, shape=None, y=0.0):
         """Global position of material point (x, y) and its Jacobian (2, 3+n).

@@ -16,8 +16,10 @@ from fem_impact.results.rigid_equivalent import (body_momenta, energy_balance, r
                                          rigid_equivalent_velocities)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class SimulationResult:
+    """What `simulate` returns; `to_dict()` is all of it as plain values (`run --json`).
+    Its repr is the headline: e, the impact's figures and how the run went."""
     scene: str
     e: float
     e_reference_velocities: float
@@ -36,6 +38,15 @@ class SimulationResult:
     impact_index: int = 0
     warnings: tuple = ()             # reasons to distrust the result (fem_impact.results.trust)
     ledger: dict = field(default_factory=dict)   # where the impact's energy went (loss_ledger)
+
+    def __repr__(self):
+        main = self.main_contact
+        e_ref = self.e_reference_velocities
+        return (f"SimulationResult(scene={self.scene!r}, e={self.e:.9g}, e_reference_velocities="
+                f"{'None' if e_ref is None else format(e_ref, '.9g')}, impacts={main['intervals_count']}, "
+                f"peak_force_N={main['peak_force_N']:.6g}, energy_error={self.energy_error:.2g}, "
+                f"steps={self.solver['steps']}, compiled={self.solver['compiled']}, "
+                f"warnings={len(self.warnings)})")
 
     @property
     def main_contact(self):
@@ -84,7 +95,7 @@ def _peaks(system, traj, k):
         return traj.peaks(k)
     contact = system.contacts[k]
     peak = traj.peak_indentation(k, lambda y: contact.indentation(system.models, system.full(y)[0]))
-    return peak, float(hertz_force(peak, contact.stiffness))
+    return float(peak), float(hertz_force(peak, contact.stiffness))
 
 
 class _Velocities(dict):

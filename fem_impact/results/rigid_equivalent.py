@@ -123,7 +123,7 @@ def energy_balance(system, y, contact_state=None, momenta=None):
                  contact=contact, gravity_potential=potential, dissipated=float(y[-1]),
                  plastic_work=plastic, viscous=viscous)
     terms["total"] = sum(terms.values())
-    return terms
+    return {k: float(v) for k, v in terms.items()}
 
 
 def contact_ledger(system, q, codes, params, memory, viscous):

@@ -83,3 +83,23 @@ def test_an_analytic_line_body_is_modelled_once_read_only_and_anew_when_it_chang
         model.k_diag[0] = 0.0
     longer = flexible_model(replace(rod, length=2 * rod.length))
     assert longer is not model and longer.length == 2 * rod.length
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("overrides", [[], ['solver.method="DOP853"', "bodies.rod.modes.count=4"]])
+def test_a_result_holds_plain_values_and_shows_its_headline(overrides):
+    """`to_dict()` holds Python numbers only (no numpy scalars to print as np.float64(…) or
+    to trip a serialiser), and the repr is one short line of the headline figures."""
+    import numpy as np
+    result = fem_impact.simulate(fem_impact.load_scene("axial-free", ["solver.jit=false"] + overrides))
+
+    def numpy_values(value, path=""):
+        if isinstance(value, dict):
+            return [p for k, v in value.items() for p in numpy_values(v, f"{path}.{k}")]
+        if isinstance(value, (list, tuple)):
+            return [p for i, v in enumerate(value) for p in numpy_values(v, f"{path}[{i}]")]
+        return [path] if isinstance(value, (np.generic, np.ndarray)) else []
+
+    assert numpy_values(result.to_dict()) == []
+    text = repr(result)
+    assert len(text) < 250 and "np." not in text and f"e={result.e:.9g}," in text

@@ -42,7 +42,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
     else:
         output = _run_nonlinear(form, system.layout, eta, vel, active, float(t_end), float(rtol),
                                 int(max_steps), compiled)
-    return KernelTrajectory(form, output, rtol, compiled)
+    return KernelTrajectory(form, output, rtol, compiled, initial=y0[:2 * n])
 
 
 def _run_linear(F, eta, vel, active, t_end, rtol, max_steps, compiled):

@@ -28,13 +28,17 @@ END_REASONS = {1: "contact", 2: "separated for good", 3: "time limit",
 class KernelTrajectory:
     """`step_forms`, `starts`: for a run whose steps have modal forms of their own (a split
     for one or two steps, `relinearised`): step j's form (a callable of j) and the physical states [x, ẋ] at every
-    step start and at the end (steps + 1, 2n); otherwise every step is in `form`'s modes."""
+    step start and at the end (steps + 1, 2n); otherwise every step is in `form`'s modes.
+    `initial`: the physical [x, ẋ] the run started from, which the first state is exactly
+    (its round trip through the modes differs by round-off, so the diagnostics read at
+    t = 0 would evaluate the initial state twice: `rigid_equivalent.body_momenta`)."""
 
-    def __init__(self, form, output, rtol, compiled=False, step_forms=None, starts=None):
+    def __init__(self, form, output, rtol, compiled=False, step_forms=None, starts=None, initial=None):
         (self.steps, self.record, events, code, t_end, self.eta_end, self.vel_end,
          self.damping_end, self.viscous_end, self.memory_end) = output
         self.form, self.rtol, self.compiled = form, rtol, compiled
         self._step_forms, self._starts = step_forms, starts
+        self._initial = initial
         self.end_reason = END_REASONS[int(code)]
         self.t_end = float(t_end)
         self._events = events
@@ -63,6 +67,8 @@ class KernelTrajectory:
         """Physical [x, ẋ] at the start of step j (j = steps: the end)."""
         if self._starts is not None:
             return self._starts[j]
+        if j == 0 and self._initial is not None:
+            return self._initial.copy()
         R, F = self.record, self.form
         eta, vel = (R.eta[j], R.vel[j]) if j < self.steps else (self.eta_end, self.vel_end)
         return np.concatenate([to_physical(F, eta), to_physical(F, vel)])
@@ -112,6 +118,8 @@ class KernelTrajectory:
         else:
             for start, eta in zip((0, F.n), self.modal_states):
                 out[:, start:start + F.n] = to_physical(F, eta.T).T
+            if self._initial is not None:
+                out[0, :2 * F.n] = self._initial
         out[:-1, -1] = R.damping
         out[-1, -1] = self.damping_end
         return out
@@ -164,7 +172,7 @@ class KernelTrajectory:
         force = float(np.max(cubic_maxima(R.u[steps, k])))
         if F.law[k] == laws.HERTZ:
             stiffness = F.law_params[k, 0]
-            return (force / stiffness) ** (2.0 / 3.0), force
+            return float((force / stiffness) ** (2.0 / 3.0)), force
         return float(R.gamma[steps, k].max()), force
 
 

@@ -1,12 +1,13 @@
 """`fem-impact sweep` and `fem-impact plot`: parameter sweeps and restitution maps.
 
     fem-impact sweep SCENE --vary PATH=V1,V2 [--vary PATH=linspace(a,b,n)] [--set PATH=V]
-                     [--out DIR] [--jobs N | --scheduler ADDRESS|local] [--plot] [-q]
+                     [--out DIR] [--jobs N | --scheduler ADDRESS|local] [--plot] [--strict] [-q]
     fem-impact sweep SCENE --sample N [--seed S] --vary PATH=a:b [--vary PATH=a:b] ...
     fem-impact plot DIR
 
 Ctrl-C stops with exit code 130 once the finished points are stored; the same command
-again computes only the missing ones.
+again computes only the missing ones. Points that fail are stored with status error and
+the sweep exits 0, or 3 with --strict.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from pathlib import Path
 from fem_impact.errors import SceneError
 
 INTERRUPTED = 130       # the shell's code for a run ended by SIGINT
+STRICT_FAILED = 3       # `run --strict`'s code: the command worked, its results are not all good
 
 
 def register(subparsers):
@@ -50,6 +52,8 @@ def register(subparsers):
     sweep.add_argument("--retry-errors", action="store_true",
                        help="recompute the stored points whose status is error")
     sweep.add_argument("--fresh", action="store_true", help="discard the stored results first")
+    sweep.add_argument("--strict", action="store_true", help="exit with code 3 when any point "
+                       "is stored with status error (as `run --strict` for warnings)")
     # -q as on every subcommand; SUPPRESS keeps a -q given before the subcommand
     sweep.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
                        help="no progress and no summary")
@@ -90,6 +94,10 @@ def sweep_command(args) -> int:
               f"{outcome.errors} with status error; {stored}")
     if args.plot:
         _print_maps(out, args.quiet)
+    if outcome.errors and args.strict:
+        print(f"fem-impact: {outcome.errors} point(s) with status error and --strict: exit 3",
+              file=sys.stderr)
+        return STRICT_FAILED
     return 0
 
 

@@ -107,6 +107,18 @@ def test_failed_points_are_stored_and_the_others_complete(tmp_path):
         expected = fem_impact.simulate(fem_impact.load_scene(
             "axial-free", [FEW_MODES, f"bodies.striker.velocity.0={v}"]))
         assert float(ok["e"]) == expected.e
+    # --strict: the same sweep again reuses every point and exits 3 for the failed ones
+    strict = _cli("sweep", "axial-free", "--vary", "bodies.striker.velocity.0=2.0,-1.0,1.0",
+                  "--vary", "bodies.striker.mass=0.2,-1", "--set", FEW_MODES,
+                  "--out", str(tmp_path), "--jobs", "1", "--strict")
+    assert strict.returncode == 3 and "6 reused" in strict.stdout
+    assert "4 point(s) with status error and --strict" in strict.stderr
+
+
+def test_strict_sweep_without_failed_points_exits_0(tmp_path):
+    out = _cli("sweep", "axial-free", "--vary", "bodies.striker.velocity.0=2.0,1.0", "--set",
+               FEW_MODES, "--out", str(tmp_path), "--jobs", "1", "--strict", "-q")
+    assert out.returncode == 0 and out.stderr == "", out.stderr
 
 
 def test_a_path_wrong_at_every_point_is_refused_before_running(tmp_path):

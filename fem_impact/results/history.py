@@ -12,7 +12,7 @@ from fem_impact.results.rigid_equivalent import energy_balance, rigid_equivalent
 from fem_impact.model.plane_stress import PlaneStressModel
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class History:
     """Arrays over time t (s). Per body name: reference coordinates [X, Y, θ] (m, rad),
     reference velocities [Ẋ, Ẏ, θ̇], rigid-body-equivalent velocities [vx, vy, ω] and the
@@ -26,6 +26,11 @@ class History:
     indentation: dict
     force: dict
     energy: dict
+
+    def __repr__(self):
+        span = f"{self.t[0]:.3g}–{self.t[-1]:.3g} s" if self.t.size else "no times"
+        return (f"History({self.t.size} times, {span}; bodies: {', '.join(self.reference)}; "
+                f"contacts: {', '.join(self.force)}; energy: {', '.join(self.energy)})")
 
 
 def sample_times(result, count=400, end=None):

@@ -26,6 +26,13 @@ def test_history_is_exported_whatever_was_imported_first():
     assert callable(fem_impact.history) and fem_impact.history.__name__ == "history"
 
 
+def test_a_history_shows_what_it_holds_not_its_arrays(axial):
+    result, hist = axial
+    text = repr(hist)
+    assert len(text) < 300 and f"History({hist.t.size} times" in text
+    assert all(name in text for name in (*hist.reference, *hist.force, "total"))
+
+
 def test_table_columns(axial):
     result, hist = axial
     names, data = history_table(hist)

@@ -79,7 +79,7 @@ def test_the_modes_of_a_split_are_mass_orthonormal_and_diagonalise_the_stiffness
     from fem_impact.solvers.kernel.form import _eigen, reduced_linear_part
     system, _, q = _split_at_a_turned_configuration()
     M, K, _ = reduced_linear_part(system, q)
-    w, phi = _eigen(M, K, direct)
+    w, phi, _ = _eigen(M, K, direct)
     n = len(K)
     assert np.max(np.abs(phi.T @ M @ phi - np.eye(n))) < 1e-9
     assert np.max(np.abs(phi.T @ (K[:, None] * phi) - np.diag(w ** 2))) < 1e-9 * w.max() ** 2
@@ -87,6 +87,77 @@ def test_the_modes_of_a_split_are_mass_orthonormal_and_diagonalise_the_stiffness
     assert np.max(np.abs(w - reference)) < 1e-8 * w.max()
     with pytest.raises(np.linalg.LinAlgError, match="not positive definite"):
         _eigen(M - 2.0 * np.eye(n) * np.abs(np.diag(M)).max(), K, direct)
+
+
+def _secular_residuals(M, K, lam):
+    """Per nonzero λ, the Newton correction f(λ)/f′(λ)/λ of the clamped frame's secular
+    equation evaluated in extended precision: how far λ is from the root, relative. Its
+    coefficients are formed in double precision, as `arrowhead` forms them: S = I − Σb²/m
+    cancels to 1.5e-6 of I at 30 modes, so the coupled root moves by ε I/S with the data's
+    own rounding, which no solver of M in double precision can remove."""
+    ld = np.longdouble
+    m, k, b = np.diag(M)[1:], K[1:], M[1:, 0]
+    d, c = (k / m).astype(ld), (b * b * (k / m) / m).astype(ld)
+    s = ld(M[0, 0] - np.sum(b * b / m))
+    out = []
+    for value in lam[lam > 0].astype(ld):
+        gaps = d - value
+        out.append(float((s + np.sum(c / gaps)) / np.sum(c / gaps ** 2) / value))
+    return np.abs(out)
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("modes", [30, 300])
+def test_a_clamped_frames_modes_are_its_secular_roots_to_round_off(modes):
+    """`arrowhead.arrowhead_eigen` on the clamped frame's M(q) (its rotation bordering the
+    modes) at a turned, bent configuration: every λ is a root of the secular equation to
+    1e-14 relative (measured ≤ 1.5e-16 in extended precision; the dense solve of L⁻¹KL⁻ᵀ
+    misses by 6.3e-11 at 30 modes and 9.0e-9 at 300, its error ε ω_c² against the lowest
+    ω²); Φᵀ M Φ = I to 1e-9, the round-off ε·cond(M) ≈ 5e-9 (measured 3.4e-11 and 7.6e-12,
+    as the dense solve's), Φᵀ K Φ = diag λ to 1e-12 of λ_max (measured 5e-16); Φ⁻¹ = Φᵀ M;
+    and λ = 0 once, the rigid rotation."""
+    from fem_impact.model.system import build_system
+    from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
+    from fem_impact.solvers.kernel.form import ARROWHEAD_FROM, _eigen, reduced_linear_part
+
+    system = build_system(fem_impact.load_scene("transverse-rigid", [f"bodies.beam.modes.count={modes}"]))
+    q = system.q_base.copy()
+    x = q[system.free]
+    x[0] += 0.3
+    x[1:4] += np.array([1e-4, -3e-5, 1e-5])
+    q[system.free] = x
+    M, K, _ = reduced_linear_part(system, q)
+    lam, phi, phi_inv = arrowhead_eigen(M, K)
+    n = len(K)
+    assert np.all(np.diff(lam) > 0.0) and lam[0] == 0.0
+    assert _secular_residuals(M, K, lam).max() < 1e-14
+    assert np.max(np.abs(phi.T @ M @ phi - np.eye(n))) < 1e-9
+    assert np.max(np.abs(phi.T @ (K[:, None] * phi) - np.diag(lam))) < 1e-12 * lam.max()
+    assert np.max(np.abs(phi_inv - phi.T @ M)) < 1e-12 * np.abs(phi_inv).max()
+    w, _, _ = _eigen(M, K, True)                 # a split's solve: this one from ARROWHEAD_FROM on
+    if n >= ARROWHEAD_FROM:
+        assert np.array_equal(w, np.sqrt(lam))
+    else:
+        assert np.max(np.abs(w - np.sqrt(lam))) < 1e-8 * w.max()
+
+
+@pytest.mark.timeout(30)
+def test_other_pencils_are_left_to_the_dense_solve():
+    """Two coordinates without stiffness, a coupling off the border or two equal
+    frequencies: not the clamped frame's shape, so `arrowhead_eigen` declines (None) and
+    `form._eigen` solves densely; one mode alone is solved in closed form."""
+    from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen, secular_roots
+    M = np.array([[2.0, 0.3, 0.2], [0.3, 1.0, 0.0], [0.2, 0.0, 1.5]])
+    K = np.array([0.0, 4.0, 9.0])
+    assert arrowhead_eigen(M, K) is not None
+    assert arrowhead_eigen(M, np.array([0.0, 0.0, 9.0])) is None
+    coupled = M.copy()
+    coupled[1, 2] = coupled[2, 1] = 0.1
+    assert arrowhead_eigen(coupled, K) is None
+    assert arrowhead_eigen(np.diag([2.0, 1.0, 1.0]) + np.pad([[0, .3, .2], [.3, 0, 0], [.2, 0, 0]], 0),
+                           np.array([0.0, 4.0, 4.0])) is None
+    roots, gaps = secular_roots(np.array([4.0]), np.array([0.5]), 2.0)
+    assert roots[0] == 4.25 and gaps[0, 0] == -0.25
 
 
 @pytest.mark.timeout(30)

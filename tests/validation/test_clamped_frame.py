@@ -60,3 +60,20 @@ def test_an_overdamped_coupled_mode_is_refused_naming_the_damping():
         fem_impact.simulate(fem_impact.load_scene(SCENE, ["bodies.beam.modes.damping_ratio=0.02"]))
     assert info.value.field == "bodies.beam.modes.damping_ratio"
     assert "DOP853" in str(info.value)
+
+
+@pytest.mark.timeout(120)
+def test_a_large_clamped_frame_splits_by_its_secular_equation_as_it_did_densely(monkeypatch):
+    """From `form.ARROWHEAD_FROM` coordinates a split's modes come from the frame's secular
+    equation (O(n²), every ω² to round-off) instead of the dense solve (O(n³), ω² off by
+    ε ω_c²: 9e-9 of the lowest at 300 modes). 150 modes: e agrees with the dense splits' run
+    to 1e-8 (the documented accuracy of e; measured 1.9e-9), and its energy balance closes
+    to 1e-7 of the energy that moves, as the smaller frames' do (measured 2.3e-8, the dense
+    splits' 5.2e-8)."""
+    from fem_impact.solvers.kernel import form
+    count = ["bodies.beam.modes.count=150", "solver.jit=false"]
+    secular = fem_impact.simulate(fem_impact.load_scene(SCENE, count))
+    monkeypatch.setattr(form, "ARROWHEAD_FROM", 10 ** 9)
+    dense = fem_impact.simulate(fem_impact.load_scene(SCENE, count))
+    assert secular.e == pytest.approx(dense.e, abs=1e-8)
+    assert secular.energy_error < 1e-7 and secular.e != dense.e

@@ -96,17 +96,34 @@ def is_linear(system):
     return True
 
 
+# coordinates from which a clamped frame's secular solve beats the dense one (CPU ms, one
+# BLAS thread, secular against dense: 0.72/0.38 at 61, 1.46/1.12 at 101, 2.71/3.46 at 151,
+# 10.7/17.6 at 301); below it the dense solve's error in ω² is at most ~1e-10 of the lowest
+ARROWHEAD_FROM = 128
+
+
 def _eigen(M, K, direct=False):
-    """Generalized eigenpairs (ω rad/s, Φ with Φᵀ M Φ = I) of (diag K, M), the rigid modes
-    (K v = 0) set exactly to ω = 0. `direct` calls LAPACK without numpy's wrappers, which
-    cost a quarter of the solve at 30 modes: for a clamped frame's splits, which repeat it
-    every step or two (`configuration_form`); SciPy's LAPACK module is imported there only,
-    as scipy.linalg costs a fresh process 0.15 s that a run without splits need not pay."""
+    """Generalized eigenpairs (ω rad/s, Φ with Φᵀ M Φ = I, and Φ⁻¹ = Φᵀ M) of (diag K, M),
+    the rigid modes (K v = 0) set exactly to ω = 0. A clamped frame's M (its rotation
+    bordering the diagonal modes) of ARROWHEAD_FROM coordinates or more is solved by its
+    secular equation (`arrowhead`): O(n²), and each ω² to round-off where the dense solve
+    errs by ε ω_c² (9e-9 of the lowest mode's ω² at 300 modes, 3e-6 at 1000). Otherwise
+    densely; `direct` calls LAPACK
+    without numpy's wrappers, which cost a quarter of the solve at 30 modes: for a clamped
+    frame's splits, which repeat it every step or two (`configuration_form`); SciPy's
+    LAPACK module is imported there only, as scipy.linalg costs a fresh process 0.15 s that
+    a run without splits need not pay."""
+    from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
+    solved = arrowhead_eigen(M, K) if M.shape[0] >= ARROWHEAD_FROM else None
+    if solved is not None:
+        lam, phi, phi_inv = solved
+        return np.sqrt(lam), phi, phi_inv
     L_inv = _cholesky_inverse(M) if direct else np.linalg.inv(np.linalg.cholesky(M))
     A = (L_inv * K) @ L_inv.T
     lam, V = _symmetric_eigen(A) if direct else np.linalg.eigh(A)
     lam[:np.count_nonzero(K == 0.0)] = 0.0
-    return np.sqrt(np.clip(lam, 0.0, None)), L_inv.T @ V
+    phi = L_inv.T @ V
+    return np.sqrt(np.clip(lam, 0.0, None)), phi, phi.T @ M
 
 
 def _cholesky_inverse(M):
@@ -187,9 +204,8 @@ def _modal_form(system, q=None, run=None) -> Form:
     z_e = Cd[e_idx] / (2.0 * m_e * w_e)
     if r_idx.size:
         M_r = M0 if r_idx.size == M0.shape[0] else M0[np.ix_(r_idx, r_idx)]   # a clamped frame: all
-        w_r, phi_r = _eigen(M_r, K[r_idx], direct=run is not None)
+        w_r, phi_r, phi_r_inv = _eigen(M_r, K[r_idx], direct=run is not None)
         z_r, proportional, damping_off = _modal_damping(w_r, phi_r, Cd[r_idx])
-        phi_r_inv = phi_r.T @ M_r
     else:
         w_r, z_r, phi_r, phi_r_inv, proportional = (np.zeros(0),) * 2 + (np.zeros((0, 0)),) * 2 + (True,)
         damping_off = np.zeros((0, 0))

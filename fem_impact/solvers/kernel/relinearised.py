@@ -70,7 +70,8 @@ class StepForms:
 
 class LongRunNotice:
     """One line on stderr once a run has taken `LONG_RUN_NOTICE_S` of wall time: a clamped
-    frame's cost grows like n³ in its coordinates (1000 modes: minutes), and a Python
+    frame's cost per step grows about like n³ in its coordinates (0.005 s at 300 modes,
+    0.3 s at 1000, most of it then the compiled step; 1000 modes: minutes), and a Python
     caller has no other sign of progress. It reports what is known (splits so far, the
     simulated time against the contact's), no forecast: the steps stop being flat with
     the mode count somewhere past 300 modes (docs/kernel.md §5)."""
@@ -86,7 +87,8 @@ class LongRunNotice:
         self.told = True
         splits = f"{self.splits} split{'s' * (self.splits != 1)}"
         print(f"fem-impact: still running after {elapsed:.0f} s: a clamped frame of {self.form.n} "
-              f"coordinates rebuilds its modal form at every split, at a cost that grows like n³ "
+              f"coordinates steps in a modal form rebuilt at every split, at a cost per step that "
+              f"grows about like n³ "
               f"(docs/kernel.md §5); {splits} so far, simulated time {t:.3g} s against a "
               f"contact of about {self.form.duration:.3g} s. Fewer modes run much faster.",
               file=sys.stderr, flush=True)

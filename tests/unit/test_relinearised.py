@@ -156,6 +156,7 @@ def test_other_pencils_are_left_to_the_dense_solve():
     assert arrowhead_eigen(coupled, K) is None
     assert arrowhead_eigen(np.diag([2.0, 1.0, 1.0]) + np.pad([[0, .3, .2], [.3, 0, 0], [.2, 0, 0]], 0),
                            np.array([0.0, 4.0, 4.0])) is None
+    assert arrowhead_eigen(np.diag([2.0, 1.0, 1.5]), K) is None       # nothing coupled
     roots, gaps = secular_roots(np.array([4.0]), np.array([0.5]), 2.0)
     assert roots[0] == 4.25 and gaps[0, 0] == -0.25
 

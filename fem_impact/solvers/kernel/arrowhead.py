@@ -52,10 +52,17 @@ def arrowhead_eigen(M, K):
                                     f"inertia beside the modes is {schur:.3g})")
     d, c = k / m, b * b * (k / m) / m
     coupled = np.flatnonzero(c > 0.0)
-    roots = secular_roots(d[coupled], c[coupled], schur)
+    roots = secular_roots(d[coupled], c[coupled], schur) if coupled.size else None
     if roots is None:
         return None
-    lam_c, gaps = roots                             # gaps[i, j] = d_j − λ_i, to relative accuracy
+    lam, phi = _modes(M, a, f, m, b, d, c, coupled, *roots)
+    return lam, phi, _mass_times(M, a, phi).T
+
+
+def _modes(M, a, f, m, b, d, c, coupled, lam_c, gaps):
+    """(λ ascending, Φ M-orthonormal) from the secular roots lam_c and their differences
+    gaps[i, j] = d_j − λ_i (to relative accuracy) of the coupled modes."""
+    n = M.shape[0]
     phi = np.zeros((n, n))
     lam = np.zeros(n)
     # the rigid rotation, the coupled modes, the modes the rotation does not reach (b = 0)
@@ -71,8 +78,7 @@ def arrowhead_eigen(M, K):
     phi[f[alone], columns] = 1.0 / np.sqrt(m[alone])
     lam[columns] = d[alone]
     order = np.argsort(lam, kind="stable")
-    phi, lam = phi[:, order], lam[order]
-    return lam, phi, _mass_times(M, a, phi).T
+    return lam[order], phi[:, order]
 
 
 def _mass_times(M, a, X):

@@ -19,7 +19,7 @@ import sys
 import time
 
 from fem_impact import __version__
-from fem_impact.cli.console import emit, guard_streams, note, status
+from fem_impact.cli.console import emit, guard_streams, note, status, strict_failure
 from fem_impact.errors import SceneError
 
 
@@ -92,8 +92,7 @@ def run_command(args) -> int:
     else:
         emit(format_result(result))
     if result.warnings and args.strict:
-        note(f"fem-impact: {len(result.warnings)} warning(s) and --strict: exit 3", False)
-        return 3
+        return strict_failure(len(result.warnings), "warning(s)")
     return 0
 
 

@@ -19,7 +19,6 @@ from pathlib import Path
 from fem_impact.errors import SceneError
 
 INTERRUPTED = 130       # the shell's code for a run ended by SIGINT
-STRICT_FAILED = 3       # `run --strict`'s code: the command worked, its results are not all good
 
 
 def register(subparsers):
@@ -95,9 +94,8 @@ def sweep_command(args) -> int:
     if args.plot:
         _print_maps(out, args.quiet)
     if outcome.errors and args.strict:
-        print(f"fem-impact: {outcome.errors} point(s) with status error and --strict: exit 3",
-              file=sys.stderr)
-        return STRICT_FAILED
+        from fem_impact.cli.console import strict_failure
+        return strict_failure(outcome.errors, "point(s) with status error")
     return 0
 
 

@@ -50,7 +50,8 @@ def arrowhead_eigen(M, K):
     if not (m > 0.0).all() or not schur > 0.0:
         raise np.linalg.LinAlgError("the reduced mass matrix is not positive definite (the reference "
                                     f"inertia beside the modes is {schur:.3g})")
-    d, c = k / m, b * b * (k / m) / m
+    d = k / m
+    c = b * b * d / m
     coupled = np.flatnonzero(c > 0.0)
     roots = secular_roots(d[coupled], c[coupled], schur) if coupled.size else None
     if roots is None:
@@ -116,6 +117,7 @@ def secular_roots(d, c, s):
     p = np.minimum(np.arange(N), N - 2)
     below = np.tri(N)
     below[-1, -1] = 0.0
+    above = 1.0 - below
     gaps = np.empty((N, N))
     todo = np.arange(N)                              # the roots not yet at round-off
     for _ in range(ITERATIONS):
@@ -123,9 +125,9 @@ def secular_roots(d, c, s):
         gaps[todo] = g
         t = c[None, :] / g
         t2 = t / g
-        under = below[todo]
+        under, over = below[todo], above[todo]
         psi, dpsi = np.einsum("ij,ij->i", t, under), np.einsum("ij,ij->i", t2, under)
-        phi, dphi = np.einsum("ij,ij->i", t, 1.0 - under), np.einsum("ij,ij->i", t2, 1.0 - under)
+        phi, dphi = np.einsum("ij,ij->i", t, over), np.einsum("ij,ij->i", t2, over)
         w = s + psi + phi
         left = np.abs(w) > 16.0 * _EPS * (s + phi - psi + np.abs(tau[todo]) * (dpsi + dphi))
         if not left.any():

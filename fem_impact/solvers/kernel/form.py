@@ -108,11 +108,10 @@ def _eigen(M, K, direct=False):
     bordering the diagonal modes) of ARROWHEAD_FROM coordinates or more is solved by its
     secular equation (`arrowhead`): O(n²), and each ω² to round-off where the dense solve
     errs by ε ω_c² (9e-9 of the lowest mode's ω² at 300 modes, 3e-6 at 1000). Otherwise
-    densely; `direct` calls LAPACK
-    without numpy's wrappers, which cost a quarter of the solve at 30 modes: for a clamped
-    frame's splits, which repeat it every step or two (`configuration_form`); SciPy's
-    LAPACK module is imported there only, as scipy.linalg costs a fresh process 0.15 s that
-    a run without splits need not pay."""
+    densely; `direct` calls LAPACK without numpy's wrappers, which cost a quarter of the
+    solve at 30 modes: for a clamped frame's splits, which repeat it every step or two
+    (`configuration_form`); SciPy's LAPACK module is imported there only, as scipy.linalg
+    costs a fresh process 0.15 s that a run without splits need not pay."""
     from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
     solved = arrowhead_eigen(M, K) if M.shape[0] >= ARROWHEAD_FROM else None
     if solved is not None:

@@ -19,7 +19,8 @@ import sys
 import time
 
 from fem_impact import __version__
-from fem_impact.cli.console import emit, guard_streams, note, status, strict_failure
+from fem_impact.cli.console import emit, guard_streams, note, status
+from fem_impact.outputs.exit_codes import strict_failure
 from fem_impact.errors import SceneError
 
 

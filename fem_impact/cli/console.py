@@ -109,16 +109,6 @@ def note(message: str, quiet: bool) -> None:
         emit(message, sys.stderr)
 
 
-STRICT_FAILED = 3       # --strict: the command worked, but its results are not all good
-
-
-def strict_failure(count: int, what: str) -> int:
-    """Say on stderr that `count` `what` (warnings, failed points) end the command under
-    --strict, and return its exit code."""
-    emit(f"fem-impact: {count} {what} and --strict: exit {STRICT_FAILED}", sys.stderr)
-    return STRICT_FAILED
-
-
 def status(message: str, quiet: bool):
     """A spinner with the elapsed time on stderr while a block runs, on a terminal only
     (nothing with -q, when stderr is a file or pipe, or without rich)."""

@@ -94,7 +94,7 @@ def sweep_command(args) -> int:
     if args.plot:
         _print_maps(out, args.quiet)
     if outcome.errors and args.strict:
-        from fem_impact.cli.console import strict_failure
+        from fem_impact.outputs.exit_codes import strict_failure
         return strict_failure(outcome.errors, "point(s) with status error")
     return 0
 

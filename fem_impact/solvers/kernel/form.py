@@ -98,7 +98,7 @@ def is_linear(system):
 
 # coordinates from which a clamped frame's secular solve beats the dense one (CPU ms, one
 # BLAS thread, secular against dense: 0.72/0.38 at 61, 1.46/1.12 at 101, 2.71/3.46 at 151,
-# 10.7/17.6 at 301); below it the dense solve's error in ω² is at most ~1e-10 of the lowest
+# 10.7/17.6 at 301; benchmarks/clamped_eigen.py); below it the dense solve's roots err by < 1e-8
 ARROWHEAD_FROM = 128
 
 

@@ -116,17 +116,10 @@ def test_a_clamped_frames_modes_are_its_secular_roots_to_round_off(modes):
     ω²); Φᵀ M Φ = I to 1e-9, the round-off ε·cond(M) ≈ 5e-9 (measured 3.4e-11 and 7.6e-12,
     as the dense solve's), Φᵀ K Φ = diag λ to 1e-12 of λ_max (measured 5e-16); Φ⁻¹ = Φᵀ M;
     and λ = 0 once, the rigid rotation."""
-    from fem_impact.model.system import build_system
     from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
-    from fem_impact.solvers.kernel.form import ARROWHEAD_FROM, _eigen, reduced_linear_part
+    from fem_impact.solvers.kernel.form import ARROWHEAD_FROM, _eigen
 
-    system = build_system(fem_impact.load_scene("transverse-rigid", [f"bodies.beam.modes.count={modes}"]))
-    q = system.q_base.copy()
-    x = q[system.free]
-    x[0] += 0.3
-    x[1:4] += np.array([1e-4, -3e-5, 1e-5])
-    q[system.free] = x
-    M, K, _ = reduced_linear_part(system, q)
+    M, K = _turned_bent_pencil(modes)
     lam, phi, phi_inv = arrowhead_eigen(M, K)
     n = len(K)
     assert np.all(np.diff(lam) > 0.0) and lam[0] == 0.0
@@ -141,12 +134,44 @@ def test_a_clamped_frames_modes_are_its_secular_roots_to_round_off(modes):
         assert np.max(np.abs(w - np.sqrt(lam))) < 1e-8 * w.max()
 
 
+def _turned_bent_pencil(modes):
+    """(M, K) of the clamped frame with `modes` cantilever modes, turned by 0.3 rad and bent."""
+    from fem_impact.model.system import build_system
+    from fem_impact.solvers.kernel.form import reduced_linear_part
+    system = build_system(fem_impact.load_scene("transverse-rigid", [f"bodies.beam.modes.count={modes}"]))
+    q = system.q_base.copy()
+    x = q[system.free]
+    x[0] += 0.3
+    x[1:4] += np.array([1e-4, -3e-5, 1e-5])
+    q[system.free] = x
+    M, K, _ = reduced_linear_part(system, q)
+    return M, K
+
+
+@pytest.mark.timeout(60)
+def test_the_clamped_modes_are_plain_python_and_the_dense_solve_serves_uncompiled(monkeypatch):
+    """`arrowhead.clamped_modes` is numba-shaped Python: run interpreted it gives the
+    compiled one's modes (to 1e-13 of each array's largest entry: the two may contract
+    products into fused multiply-adds differently, nothing else). Where it would run
+    interpreted (no numba, FEM_IMPACT_JIT=0) `arrowhead_eigen` declines: its loops would
+    cost about ten times the dense solve."""
+    from fem_impact.solvers.kernel import arrowhead
+    M, K = _turned_bent_pencil(30)
+    compiled = arrowhead.arrowhead_eigen(M, K)
+    monkeypatch.setattr(arrowhead, "_CLAMPED_MODES", lambda *args: arrowhead.clamped_modes(*args))
+    interpreted = arrowhead.arrowhead_eigen(M, K)
+    for a, b in zip(compiled, interpreted):
+        assert np.max(np.abs(a - b)) <= 1e-13 * np.abs(a).max()
+    monkeypatch.setattr(arrowhead, "_CLAMPED_MODES", arrowhead.clamped_modes)
+    assert arrowhead.arrowhead_eigen(M, K) is None
+
+
 @pytest.mark.timeout(30)
 def test_other_pencils_are_left_to_the_dense_solve():
     """Two coordinates without stiffness, a coupling off the border or two equal
     frequencies: not the clamped frame's shape, so `arrowhead_eigen` declines (None) and
     `form._eigen` solves densely; one mode alone is solved in closed form."""
-    from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen, secular_roots
+    from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
     M = np.array([[2.0, 0.3, 0.2], [0.3, 1.0, 0.0], [0.2, 0.0, 1.5]])
     K = np.array([0.0, 4.0, 9.0])
     assert arrowhead_eigen(M, K) is not None
@@ -157,8 +182,9 @@ def test_other_pencils_are_left_to_the_dense_solve():
     assert arrowhead_eigen(np.diag([2.0, 1.0, 1.0]) + np.pad([[0, .3, .2], [.3, 0, 0], [.2, 0, 0]], 0),
                            np.array([0.0, 4.0, 4.0])) is None
     assert arrowhead_eigen(np.diag([2.0, 1.0, 1.5]), K) is None       # nothing coupled
-    roots, gaps = secular_roots(np.array([4.0]), np.array([0.5]), 2.0)
-    assert roots[0] == 4.25 and gaps[0, 0] == -0.25
+    lam, phi, phi_inv = arrowhead_eigen(np.array([[2.0, 0.5], [0.5, 1.0]]), np.array([0.0, 4.0]))
+    assert lam[0] == 0.0 and lam[1] == 4.0 + 1.0 / 1.75    # d + c/S: d = 4, c = b²d/m = 1, S = 1.75
+    assert np.abs(phi_inv @ phi - np.eye(2)).max() < 1e-15
 
 
 @pytest.mark.timeout(30)

@@ -22,30 +22,36 @@ of a 300-mode split's rebuild).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 ITERATIONS = 40          # the middle way converges in a few; a root still out after these: dense
 POLE_GAP = 1e-12         # relative gap below which two poles count as one (the dense solve serves)
-_EPS = np.finfo(float).eps
+_EPS = float(np.finfo(float).eps)
 
 
 def arrowhead_eigen(M, K):
     """(λ ascending (rad²/s²), Φ with Φᵀ M Φ = I and Φᵀ K Φ = diag λ, Φ⁻¹ = Φᵀ M) of the
     pencil (diag K, M), or None when it is not one coordinate without stiffness bordering
     a diagonal block with distinct frequencies, or a root did not converge: the dense
-    solve serves those."""
+    solve serves those, and it serves where numba does not run (FEM_IMPACT_JIT=0 or no
+    numba): `clamped_modes`' scalar loops interpreted take about ten times the dense
+    solve (145 ms against 12 at 300 modes). Φ and Φ⁻¹ come as transposed views of
+    C-ordered arrays, the layout the nonlinear loop reads them in (`form.to_modal_into`)."""
+    global _CLAMPED_MODES
     n = M.shape[0]
     soft = np.flatnonzero(K == 0.0)
     if n < 2 or soft.size != 1 or (K < 0.0).any():
         return None
     a = int(soft[0])
     f = np.flatnonzero(np.arange(n) != a)
-    border = M.copy()
-    np.fill_diagonal(border, 0.0)
-    border[a, :] = border[:, a] = 0.0
-    if border.any():
+    diag, border = np.diag(M).copy(), M[:, a].copy()
+    border[a] = 0.0
+    # nothing off the diagonal but row and column a (counted, as M is n² and the rest O(n))
+    if np.count_nonzero(M) != np.count_nonzero(diag) + np.count_nonzero(border) + np.count_nonzero(M[a, f]):
         return None
-    m, k, b = np.diag(M)[f], K[f], M[f, a]
+    m, k, b = diag[f], K[f], border[f]
     schur = M[a, a] - np.sum(b * b / m)
     if not (m > 0.0).all() or not schur > 0.0:
         raise np.linalg.LinAlgError("the reduced mass matrix is not positive definite (the reference "
@@ -53,106 +59,134 @@ def arrowhead_eigen(M, K):
     d = k / m
     c = b * b * d / m
     coupled = np.flatnonzero(c > 0.0)
-    roots = secular_roots(d[coupled], c[coupled], schur) if coupled.size else None
-    if roots is None:
+    poles = coupled[np.argsort(d[coupled], kind="stable")]
+    if not poles.size or np.any(np.diff(d[poles]) <= POLE_GAP * d[poles][1:]):
         return None
-    lam, phi = _modes(M, a, f, m, b, d, c, coupled, *roots)
-    return lam, phi, _mass_times(M, a, phi).T
-
-
-def _modes(M, a, f, m, b, d, c, coupled, lam_c, gaps):
-    """(λ ascending, Φ M-orthonormal) from the secular roots lam_c and their differences
-    gaps[i, j] = d_j − λ_i (to relative accuracy) of the coupled modes."""
-    n = M.shape[0]
-    phi = np.zeros((n, n))
-    lam = np.zeros(n)
-    # the rigid rotation, the coupled modes, the modes the rotation does not reach (b = 0)
-    phi[a, 0] = 1.0 / np.sqrt(M[a, a])
-    x = (lam_c[:, None] / m[coupled][None, :]) * b[coupled][None, :] / gaps       # (roots, coupled)
-    norm = np.sqrt(lam_c * (c[coupled][None, :] / gaps ** 2).sum(axis=1))
-    columns = 1 + np.arange(coupled.size)
-    phi[a, columns] = 1.0 / norm
-    phi[np.ix_(f[coupled], columns)] = (x / norm[:, None]).T
-    lam[columns] = lam_c
-    alone = np.flatnonzero(c == 0.0)
-    columns = 1 + coupled.size + np.arange(alone.size)
-    phi[f[alone], columns] = 1.0 / np.sqrt(m[alone])
-    lam[columns] = d[alone]
+    if _CLAMPED_MODES is None:
+        from fem_impact.solvers.kernel import jit
+        _CLAMPED_MODES = jit.compiled_function(clamped_modes)
+    if _CLAMPED_MODES is clamped_modes:      # not compiled: its loops would cost 10× the dense solve
+        return None
+    lam, phi_t, mass_phi = np.empty(n), np.zeros((n, n)), np.empty((n, n))
+    try:
+        solved = _CLAMPED_MODES(a, f, diag, border, d, c, poles, float(schur), lam, phi_t, mass_phi)
+    except ZeroDivisionError:        # a trial root on a pole (compiled division): the dense solve
+        solved = False
+    if not solved:
+        return None
     order = np.argsort(lam, kind="stable")
-    return lam[order], phi[:, order]
+    if (order != np.arange(n)).any():             # modes the rotation does not reach, in between
+        lam, phi_t, mass_phi = lam[order], phi_t[order], mass_phi[:, order]
+    return lam, phi_t.T, mass_phi.T
 
 
-def _mass_times(M, a, X):
-    """M X for M diagonal but for row and column a, in O(n²)."""
-    border = M[:, a].copy()
-    border[a] = 0.0
-    out = np.diag(M)[:, None] * X + np.outer(border, X[a])
-    out[a] += border @ X
-    return out
+_CLAMPED_MODES = None
 
 
-def secular_roots(d, c, s):
-    """Roots λ of s + Σ cⱼ/(dⱼ − λ) = 0 (c > 0, s > 0), ascending, and the differences
-    dⱼ − λᵢ (roots × poles) to relative accuracy; None when two poles are closer than
-    POLE_GAP or a root did not converge."""
-    order = np.argsort(d)
-    d, c = d[order], c[order]
-    N = d.size
-    if N == 1:
-        return d + c / s, (-c / s).reshape(1, 1)
-    if np.any(np.diff(d) <= POLE_GAP * d[1:]):
-        return None
-    lower, upper = d, np.append(d[1:], d[-1] + c.sum() / s)
-    half = 0.5 * (upper - lower)
-    at_lower = s + (1.0 / (d[None, :] - (lower + half)[:, None])) @ c >= 0.0   # root below the middle
-    at_lower[-1] = True                              # the last root's origin is the highest pole
-    origin = np.where(at_lower, np.arange(N), np.arange(N) + 1)
-    delta = d[None, :] - d[origin][:, None]          # the poles from each root's origin
-    lo = np.where(at_lower, 0.0, -half)              # the root's bracket about its origin
-    hi = np.where(at_lower, half, 0.0)
-    hi[-1] = 2.0 * half[-1]
-    tau = 0.5 * (lo + hi)
-    # the middle way pairs each root's two neighbouring poles (the last root: the top two);
-    # the poles below the pair and above it are summed apart: ψ < 0 < φ, no cancellation
-    p = np.minimum(np.arange(N), N - 2)
-    below = np.tri(N)
-    below[-1, -1] = 0.0
-    above = 1.0 - below
-    gaps = np.empty((N, N))
-    todo = np.arange(N)                              # the roots not yet at round-off
+def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
+    """The modes of the pencil, unsorted, into lam, the rows of phi_t (Φᵀ, zeroed) and
+    mass_phi (M Φ): the rigid rotation, the coupled modes from the secular equation with
+    the poles d[poles] (ascending, distinct) and the modes the rotation does not reach
+    (c = 0). Compiled where numba is installed (`jit.compiled_function`): scalar loops over
+    the n² entries, a fifth of the same work written in NumPy over all roots at once (300
+    modes, docs/kernel.md §5). False if a root did not converge."""
+    n, N = diag.shape[0], poles.shape[0]
+    dp, cp = np.empty(N), np.empty(N)
+    for j in range(N):
+        dp[j], cp[j] = d[poles[j]], c[poles[j]]
+    top = dp[N - 1] + cp.sum() / s                  # the last root lies below
+    g = np.empty(N)
+    lam[0], phi_t[0, a] = 0.0, 1.0 / math.sqrt(diag[a])
+    for i in range(N):
+        if N == 1:
+            root = dp[0] + cp[0] / s
+            g[0] = dp[0] - root
+        else:
+            root = secular_root(dp, cp, s, i, top, g)
+        if not math.isfinite(root):
+            return False
+        # x = [1, λ bⱼ / (kⱼ − λ mⱼ)] = [1, λ bⱼ / (mⱼ (dⱼ − λ))], normed by xᵀMx = λ f′(λ)
+        slope = 0.0
+        for j in range(N):
+            slope += cp[j] / (g[j] * g[j])
+        unit = 1.0 / math.sqrt(root * slope)
+        lam[1 + i], phi_t[1 + i, a] = root, unit
+        for j in range(N):
+            col = f[poles[j]]
+            phi_t[1 + i, col] = root / diag[col] * border[col] / g[j] * unit
+    r = 1 + N
+    for j in range(f.shape[0]):
+        if c[j] == 0.0:
+            lam[r], phi_t[r, f[j]] = d[j], 1.0 / math.sqrt(diag[f[j]])
+            r += 1
+    for i in range(n):                              # M Φ, M diagonal but for row and column a
+        for q in range(n):
+            mass_phi[i, q] = diag[i] * phi_t[q, i] + border[i] * phi_t[q, a]
+    for q in range(n):
+        total = 0.0
+        for i in range(n):
+            total += border[i] * phi_t[q, i]
+        mass_phi[a, q] += total
+    return True
+
+
+def secular_root(d, c, s, i, top, g):
+    """Root i (NaN if it did not converge) between poles dᵢ and dᵢ₊₁ (the last: below
+    `top`), found relative to its nearer pole, and the differences dⱼ − λ into g (N,).
+    The middle way pairs the root's two neighbouring poles (the last root: the top two);
+    the poles below the pair and above it are summed apart: ψ < 0 < φ, no cancellation."""
+    N = d.shape[0]
+    half = 0.5 * ((d[i + 1] if i < N - 1 else top) - d[i])
+    at_lower = True                                 # the last root's origin is the highest pole
+    if i < N - 1:                                   # below the middle: origin dᵢ, else dᵢ₊₁
+        value = s
+        for j in range(N):
+            value += c[j] / (d[j] - (d[i] + half))
+        at_lower = value >= 0.0
+    origin = d[i] if at_lower else d[i + 1]
+    lo, hi = (0.0, half) if at_lower else (-half, 0.0)      # the root's bracket about its origin
+    if i == N - 1:
+        hi = 2.0 * half
+    tau, p = 0.5 * (lo + hi), min(i, N - 2)
     for _ in range(ITERATIONS):
-        g = delta[todo] - tau[todo, None]
-        gaps[todo] = g
-        t = c[None, :] / g
-        t2 = t / g
-        under, over = below[todo], above[todo]
-        psi, dpsi = np.einsum("ij,ij->i", t, under), np.einsum("ij,ij->i", t2, under)
-        phi, dphi = np.einsum("ij,ij->i", t, over), np.einsum("ij,ij->i", t2, over)
+        psi = dpsi = phi = dphi = 0.0
+        for j in range(N):
+            g[j] = (d[j] - origin) - tau
+            t = c[j] / g[j]
+            if j <= p:
+                psi += t
+                dpsi += t / g[j]
+            else:
+                phi += t
+                dphi += t / g[j]
         w = s + psi + phi
-        left = np.abs(w) > 16.0 * _EPS * (s + phi - psi + np.abs(tau[todo]) * (dpsi + dphi))
-        if not left.any():
-            return d[origin] + tau, _unsorted(gaps, order)
-        todo, w, psi, phi, dpsi, dphi = todo[left], w[left], psi[left], phi[left], dpsi[left], dphi[left]
-        rows = np.flatnonzero(left)
-        lo[todo] = np.where(w < 0.0, tau[todo], lo[todo])
-        hi[todo] = np.where(w > 0.0, tau[todo], hi[todo])
-        gp, gq = g[rows, p[todo]], g[rows, p[todo] + 1]
-        A = (gp + gq) * w - gp * gq * (dpsi + dphi)
-        B = gp * gq * w
-        C = w - gp * dpsi - gq * dphi
-        root = np.sqrt(np.abs(A * A - 4.0 * B * C))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            eta = np.where(C == 0.0, B / A, np.where(A <= 0.0, (A - root) / (2.0 * C), 2.0 * B / (A + root)))
-            newton = -w / (dpsi + dphi)
-        eta = np.where(~np.isfinite(eta) | (w * eta >= 0.0), newton, eta)
-        step = tau[todo] + eta
-        inside = (step > lo[todo]) & (step < hi[todo])
-        tau[todo] = np.where(inside, step, 0.5 * (lo[todo] + hi[todo]))
-    return None
+        if abs(w) <= 16.0 * _EPS * (s + phi - psi + abs(tau) * (dpsi + dphi)):
+            return origin + tau
+        if w < 0.0:
+            lo = tau
+        elif w > 0.0:
+            hi = tau
+        step = tau + _middle_way_step(w, g[p], g[p + 1], dpsi, dphi)
+        tau = step if lo < step < hi else 0.5 * (lo + hi)
+    return math.nan
 
 
-def _unsorted(gaps, order):
-    """The differences dⱼ − λᵢ with the poles back in their given order."""
-    out = np.empty_like(gaps)
-    out[:, order] = gaps
-    return out
+def _middle_way_step(w, gp, gq, dpsi, dphi):
+    """The correction of τ from the rational model through the two neighbouring poles (gaps
+    gp, gq to the current τ), or Newton's where that model's root is not finite or points
+    the wrong way (NaN if neither is: the caller bisects)."""
+    A = (gp + gq) * w - gp * gq * (dpsi + dphi)
+    B = gp * gq * w
+    C = w - gp * dpsi - gq * dphi
+    root = math.sqrt(abs(A * A - 4.0 * B * C))
+    eta = math.nan
+    if C == 0.0:
+        if A != 0.0:
+            eta = B / A
+    elif A <= 0.0:
+        eta = (A - root) / (2.0 * C)
+    elif A + root != 0.0:
+        eta = 2.0 * B / (A + root)
+    if math.isfinite(eta) and w * eta < 0.0:
+        return eta
+    return -w / (dpsi + dphi) if dpsi + dphi > 0.0 else math.nan

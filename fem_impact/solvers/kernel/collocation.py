@@ -100,7 +100,7 @@ def embedded_defect(u, k):
 
 # ---- the nonlinear step (docs/kernel.md §3, §5), numba-shaped: plain arrays in, results
 # and scratch in arrays the caller allocated once per run. The modal transform T enters as
-# (nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale) of the Form; L is the scene's Layout
+# (nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale), the Form's transposed (`form.to_modal_into`); L is the scene's Layout
 # (fem_impact.model.motion's equations).
 
 def forcing_into(beta, rest, u, f):
@@ -129,22 +129,22 @@ def node_states_into(w, z, A, B, RL, RLV, eta0, vel0, f, eta, vel, points):
             + RLV[1, i] * f[1] + RLV[2, i] * f[2] + RLV[3, i] * f[3]
 
 
-def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u, f,
+def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, eta, vel, u, f,
                       gamma, rate, phys, no_contact):
     """Total modal forcing f = η̈ + 2ζω η̇ + ω² η of the full equations (`fem_impact.model.motion`)
     at a modal state (η, η̇) with contact forces u (K,) (N), into f, and the indentations
     and their rates there into gamma, rate (K,). phys (2, reduced coordinates) is scratch,
     no_contact an all-False (K,) mask; u is not modified."""
     x, xd = phys[0], phys[1]
-    to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, eta, x)
-    to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, vel, xd)
+    to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, x)
+    to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, vel, xd)
     q, qd = motion.full_state(L, x, xd)
     acc = motion.accelerations(L, q, qd, u.copy(), False, no_contact, gamma, rate)
-    to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, acc, f)
+    to_modal_into(nr, r_idx, e_idx, phi_r_inv_t, e_scale, acc, f)
     f[:] = f + 2.0 * z * w * vel + w * w * eta
 
 
-def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
+def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L,
                     A, B, RL, RLV, H, HV, eta0, vel0, u, rest, active, tol, rest_scale, memory,
                     gamma, rate, nodes, past, kvec, phys, no_contact, J, scratch, sel):
     """Newton on the contact forces u (K, 4), fixed point on the rest (4, modes; row 0
@@ -161,7 +161,7 @@ def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_
     uk, gk, rk = kvec[0], kvec[1], kvec[2]
     for k in range(K):
         uk[k] = u[k, 0]
-    nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta0, vel0, uk, fx, gk,
+    nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, eta0, vel0, uk, fx, gk,
                       rk, phys, no_contact)
     for k in range(K):
         gamma[k, 0], rate[k, 0] = gk[k], rk[k]
@@ -172,7 +172,7 @@ def solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_
         for i in range(1, 4):
             for k in range(K):
                 uk[k] = u[k, i]
-            nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta[i], vel[i],
+            nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, eta[i], vel[i],
                               uk, fx, gk, rk, phys, no_contact)
             for k in range(K):
                 gamma[k, i], rate[k, i] = gk[k], rk[k]

@@ -39,12 +39,12 @@ from fem_impact.solvers.kernel.record import add_event, copy_into, grow, record_
 
 def run_kernel(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
                memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-               phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+               phi_r_t, phi_r_inv_t, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
                ever, t_end, rtol, max_steps, h_start):
     """Integrate a nonlinear scene from (η, η̇) and the contacts `active` at t = 0 until
     separated for good, t_end (s) or max_steps. The first 16 arguments are those of
-    `linear.run_linear`; then the modal transform (nr, r_idx, e_idx, phi_r, phi_r_inv,
-    e_scale), the energy scale (J), the off-diagonal modal damping (nr, nr or empty) and the
+    `linear.run_linear`; then the modal transform (nr, r_idx, e_idx, phi_r_t, phi_r_inv_t,
+    e_scale: the Form's with its dense blocks transposed, `nonlinear_arguments`), the energy scale (J), the off-diagonal modal damping (nr, nr or empty) and the
     Layout L. A run may continue one before it (`relinearised`): `u_start` are the contact
     forces at the start (N), `ever` whether a contact has been active, `h_start` the first
     step's proposed length (s; 0 for the default, a thousandth of the contact time), and the
@@ -56,13 +56,13 @@ def run_kernel(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on,
     # the loop calls is compiled twice when the entry only calls the loop
     return integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
                      memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-                     phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+                     phi_r_t, phi_r_inv_t, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
                      ever, t_end, rtol, max_steps, h_start)
 
 
 def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, law, law_params,
               memory0, with_memory, rate_dependent, speed, duration, force_scale, nr, r_idx, e_idx,
-              phi_r, phi_r_inv, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
+              phi_r_t, phi_r_inv_t, e_scale, energy_scale, damping_off, L, eta, vel, u_start, active,
               ever, t_end, rtol, max_steps, h_start):
     """`run_kernel`'s loop."""
     N, K, M = w.shape[0], beta.shape[0], memory0.shape[1]
@@ -103,7 +103,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
         level, h = ladder(h_ref, h_start)
     # the rest forcing at the start, the guess of every node
     copy_into(u_start, u0)
-    col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u0, rest0,
+    col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, eta, vel, u0, rest0,
                           kvec[1], kvec[2], phys, no_contact)
     for k in range(K):
         for j in range(N):
@@ -122,7 +122,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
         if not any_active(active):
             # free flight: no longer than the bounds say a contact cannot close
             # (flight.safe_interval), so no brief re-contact is stepped over
-            col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, eta, vel, u0,
+            col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, eta, vel, u0,
                                   fx, gaps, kvec[2], phys, no_contact)
             for k in range(K):
                 gaps[k] -= zeros[k]
@@ -143,7 +143,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
             lengths[s] = h
             levels[s] = level if cached else NO_LEVEL
         col.start_guess(u0, rest0, u_guess, rest_guess, active, u, rest)
-        ok = col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale,
+        ok = col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale,
                                  L, A[s], B[s], RL[s], RLV[s], H[s], HV[s], eta, vel, u, rest, active,
                                  tol_force, tol_rest, memory, gamma, rate, nodes, past, kvec, phys,
                                  no_contact, J, scratch, sel)
@@ -159,7 +159,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
             col.forcing_into(beta, rest, u, f_step)
             col.end_state_into(w, z, RL[s], RLV[s], lengths[s], eta, vel, f_step, eta1, vel1)
             col.midpoint_state(w, z, A[s], B[s], RL[s], RLV[s], eta, vel, u, f_step, nodes, kvec[0])
-            col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L, nodes[1, 4],
+            col.nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, nodes[1, 4],
                                   nodes[2, 4], kvec[0], fx, kvec[1], kvec[2], phys, no_contact)
             err = max(err, col.midpoint_error(law, law_params, w, rigid, beta, RQ[s], RQV[s], eta1, vel1,
                                               kvec[0], f_step, fx, kvec[1], kvec[2], tol_gamma,
@@ -172,8 +172,8 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
             ev.node_switch_values(law, law_params, kind, k_ev, gamma, rate, memory, values)
             copy_into(u, u_guess)               # the full step's solution: every trial's guess
             copy_into(rest, rest_guess)
-            best = shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r,
-                           phi_r_inv, e_scale, L, speed, duration, lengths[s], eta, vel, u0, rest0,
+            best = shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r_t,
+                           phi_r_inv_t, e_scale, L, speed, duration, lengths[s], eta, vel, u0, rest0,
                            u_guess, rest_guess, active, tol_force, tol_rest, memory, values, k_ev,
                            direction, kind, RL[UNCACHED], RLV[UNCACHED], A[UNCACHED], B[UNCACHED],
                            RE[UNCACHED], REV[UNCACHED], RQ[UNCACHED], RQV[UNCACHED], H[UNCACHED],
@@ -237,7 +237,7 @@ def integrate(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on, 
     return S, rows, rest_rows, events, ne, end_code, t, eta, vel, damping, viscous, memory, h
 
 
-def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale,
+def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale,
             L, speed, duration, h, eta, vel, u0, rest0, u_full, rest_full, active, tol, tol_rest,
             memory, values, k, direction, kind, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
             HE, HEV, HER, g_end, gv_end, D, V, work, u, rest, gamma, rate, u_best, rest_best,
@@ -261,7 +261,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
         fill(w, z, rigid, beta, g_modal, trial, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
                   G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, True)
         col.start_guess(u0, rest0, u_full, rest_full, active, u, rest)
-        col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
+        col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L,
                             A, B, RL, RLV, H, HV, eta, vel, u, rest, active, tol, tol_rest, memory,
                             gamma, rate, nodes, past, kvec, phys, no_contact, J, scratch, sel)
         g = ev.switch_value(law, law_params, kind, k, gamma[k, 3], rate[k, 3], memory)
@@ -282,7 +282,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
         fill(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
                   HE, HEV, HER, g_end, gv_end, D, V, work, True)
         col.start_guess(u0, rest0, u_full, rest_full, active, u_best, rest_best)
-        col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r, phi_r_inv, e_scale, L,
+        col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L,
                             A, B, RL, RLV, H, HV, eta, vel, u_best, rest_best, active, tol, tol_rest,
                             memory, gamma_best, rate_best, nodes, past, kvec, phys, no_contact, J,
                             scratch, sel)
@@ -293,12 +293,13 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
 
 def nonlinear_arguments(F, L):
     """The arguments of `run_kernel` before the state, from a Form and a Layout (C-ordered,
-    so one compiled signature serves every scene)."""
+    so one compiled signature serves every scene). The dense blocks of the modal transform
+    go in transposed (`form.to_modal_into`)."""
     from fem_impact.solvers.kernel import linear_arguments
     c = np.ascontiguousarray
     return linear_arguments(F) + (
         int(F.nr), c(F.r_idx, dtype=np.int64), c(F.e_idx, dtype=np.int64),
-        c(F.phi_r, dtype=np.float64).reshape(F.nr, F.nr), c(F.phi_r_inv, dtype=np.float64).reshape(F.nr, F.nr),
+        c(F.phi_r.T, dtype=np.float64).reshape(F.nr, F.nr), c(F.phi_r_inv.T, dtype=np.float64).reshape(F.nr, F.nr),
         c(F.e_scale, dtype=np.float64), float(F.energy_scale),
         c(F.damping_off, dtype=np.float64).reshape(F.damping_off.shape[0], F.damping_off.shape[0]),
         L)

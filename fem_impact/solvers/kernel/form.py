@@ -223,7 +223,6 @@ def _modal_form(system, q=None, run=None) -> Form:
             G[s] += model.gravity_force(q0[s], system.gravity)
     Gr = G[system.free]
     g_modal = np.concatenate([phi_r.T @ Gr[r_idx], Gr[e_idx] * e_scale])
-    phi_r, phi_r_inv = np.ascontiguousarray(phi_r), np.ascontiguousarray(phi_r_inv)
     linear = system.structural("linear", lambda: is_linear(system))
     return Form(len(w), w, z, w == 0.0, len(r_idx), r_idx, e_idx, phi_r, phi_r_inv, e_scale,
                 np.array(beta).reshape(len(system.contacts), len(w)), np.array(offset),
@@ -280,20 +279,23 @@ def force_scale(system, speed, duration):
 def to_modal(F, x):
     """η = T⁻¹ x."""
     out = np.empty(F.n)
-    to_modal_into(F.nr, F.r_idx, F.e_idx, F.phi_r_inv, F.e_scale, x, out)
+    to_modal_into(F.nr, F.r_idx, F.e_idx, F.phi_r_inv.T, F.e_scale, x, out)
     return out
 
 
-def to_modal_into(nr, r_idx, e_idx, phi_r_inv, e_scale, x, eta):
+def to_modal_into(nr, r_idx, e_idx, phi_r_inv_t, e_scale, x, eta):
     """η = T⁻¹ x into eta (T: the dense block phi_r on the coordinates r_idx, the scales
-    e_scale on e_idx)."""
-    eta[:nr] = matmul(phi_r_inv, x[r_idx])
+    e_scale on e_idx). The dense block comes transposed, (T⁻¹)ᵀ: compiled, xᵀ(T⁻¹)ᵀ is a
+    loop whose inner index runs along a row, over independent sums, which vectorises;
+    T⁻¹x row by row is one chain of dependent additions (3.6× slower at 300 coordinates,
+    docs/kernel.md §5). Both add the same products in the same order."""
+    eta[:nr] = matmul(x[r_idx], phi_r_inv_t)
     eta[nr:] = x[e_idx] / e_scale
 
 
-def to_physical_into(nr, r_idx, e_idx, phi_r, e_scale, eta, x):
-    """x = T η into x, for one state (n,)."""
-    x[r_idx] = matmul(phi_r, eta[:nr])
+def to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, x):
+    """x = T η into x, for one state (n,); the dense block transposed (`to_modal_into`)."""
+    x[r_idx] = matmul(eta[:nr], phi_r_t)
     x[e_idx] = eta[nr:] * e_scale
 
 

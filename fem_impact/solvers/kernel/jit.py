@@ -47,13 +47,13 @@ MODULES = ("fem_impact.model.equations", "fem_impact.contact.hertz", "fem_impact
            "fem_impact.solvers.kernel.oscillators", "fem_impact.solvers.kernel.form", "fem_impact.solvers.kernel.basis",
            "fem_impact.solvers.kernel.control", "fem_impact.solvers.kernel.collocation", "fem_impact.solvers.kernel.flight",
            "fem_impact.solvers.kernel.record", "fem_impact.solvers.kernel.events", "fem_impact.solvers.kernel.linear",
-           "fem_impact.solvers.kernel.driver")
+           "fem_impact.solvers.kernel.driver", "fem_impact.solvers.kernel.arrowhead")
 ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
 # compiled pieces called from Python, cached alike: the per-length basis (for the nonlinear
-# loop run interpreted) and, beside the compiled nonlinear loop, its results' loops over
+# loop run interpreted), a clamped frame's secular equation (a split's rebuild) and, beside the compiled nonlinear loop, its results' loops over
 # the states (fem_impact.results.diagnostics), which a warm "nonlinear" cache holds too
-PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"),)
+PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"), ("fem_impact.solvers.kernel.arrowhead", "secular_solve"))
 STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.motion", "momentum_rows"))
 # what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
 # cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:

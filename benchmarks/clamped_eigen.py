@@ -1,6 +1,6 @@
 """A clamped frame's eigen-solve: its secular equation against the dense solve.
 
-    python benchmarks/clamped_eigen.py [--counts 60 100 150 300 1000] [--repeats 5]
+    python benchmarks/clamped_eigen.py [--counts 20 30 60 100 150 300 1000] [--repeats 5]
 
 Per mode count of transverse-rigid, on M(q) at t = 0: the CPU ms of one solve by the
 frame's secular equation (`fem_impact.solvers.kernel.arrowhead`, Φ⁻¹ = ΦᵀM included) and
@@ -46,7 +46,7 @@ def newton_correction(M, K, w):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--counts", type=int, nargs="*", default=[60, 100, 150, 300, 1000])
+    parser.add_argument("--counts", type=int, nargs="*", default=[20, 30, 60, 100, 150, 300, 1000])
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
     print(f"transverse-rigid at t = 0: CPU ms of one eigen-solve, best of {args.repeats} alternating "

@@ -154,7 +154,7 @@ def test_the_clamped_modes_are_plain_python_and_the_dense_solve_serves_uncompile
     compiled one's modes (to 1e-13 of each array's largest entry: the two may contract
     products into fused multiply-adds differently, nothing else). Where it would run
     interpreted (no numba, FEM_IMPACT_JIT=0) `arrowhead_eigen` declines: its loops would
-    cost about ten times the dense solve."""
+    cost about 35 times the dense solve."""
     from fem_impact.solvers.kernel import arrowhead
     M, K = _turned_bent_pencil(30)
     compiled = arrowhead.arrowhead_eigen(M, K)

@@ -67,8 +67,8 @@ def test_a_large_clamped_frame_splits_by_its_secular_equation_as_it_did_densely(
     """From `form.ARROWHEAD_FROM` coordinates a split's modes come from the frame's secular
     equation (O(n²), every ω² to round-off) instead of the dense solve (O(n³), ω² off by
     ε ω_c²: 9e-9 of the lowest at 300 modes). 150 modes: e agrees with the dense splits' run
-    to 1e-8 (the documented accuracy of e; measured 1.9e-9), and its energy balance closes
-    to 1e-7 of the energy that moves, as the smaller frames' do (measured 2.3e-8, the dense
+    to 1e-8 (the documented accuracy of e; measured 2.9e-9), and its energy balance closes
+    to 1e-7 of the energy that moves, as the smaller frames' do (measured 2.5e-8, the dense
     splits' 5.2e-8)."""
     from fem_impact.solvers.kernel import form
     count = ["bodies.beam.modes.count=150", "solver.jit=false"]

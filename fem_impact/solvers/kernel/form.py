@@ -96,10 +96,11 @@ def is_linear(system):
     return True
 
 
-# coordinates from which a clamped frame's secular solve beats the dense one (CPU ms, one
-# BLAS thread, secular against dense: 0.72/0.38 at 61, 1.46/1.12 at 101, 2.71/3.46 at 151,
-# 10.7/17.6 at 301; benchmarks/clamped_eigen.py); below it the dense solve's roots err by < 1e-8
-ARROWHEAD_FROM = 128
+# coordinates from which a clamped frame's modes come from its secular equation (compiled:
+# 3.5× faster than the dense solve at 61 coordinates, 1.7× at 31, even at 21,
+# benchmarks/clamped_eigen.py, docs/kernel.md §5); below it the dense solve, whose roots err
+# by < 1e-9 there, keeps the default 30-mode scenes' figures as they were published
+ARROWHEAD_FROM = 64
 
 
 def _eigen(M, K, direct=False):

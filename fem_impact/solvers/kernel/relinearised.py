@@ -12,8 +12,9 @@ inertia beside the modes is below 1e-7 of I_O, past about 70 modes: `steps_per_s
 Over them M(x) − M(x_split) stays small against M(x_split), so the rest forcing is smooth
 and the steps no longer follow ω_c.
 
-Each split pays the form's rebuild (about 0.13 ms at 30 modes, 13 ms at 300, most of it
-the dense O(n³) eigen-solve of the coupled block). A step's own form is not kept: `StepForms`
+Each split pays the form's rebuild (about 0.26 ms at 30 modes, 2 ms at 300, most of it the
+eigen-solve of the coupled block: dense below `form.ARROWHEAD_FROM` coordinates, the
+frame's secular equation from there, `arrowhead`). A step's own form is not kept: `StepForms`
 rebuilds it from its split configuration when a state inside the step is asked for
 (histories, VTK frames).
 """
@@ -70,9 +71,9 @@ class StepForms:
 
 class LongRunNotice:
     """One line on stderr once a run has taken `LONG_RUN_NOTICE_S` of wall time: a clamped
-    frame's cost per step grows about like n³ in its coordinates (0.005 s at 300 modes,
-    0.3 s at 1000, most of it then the compiled step; 1000 modes: minutes), and a Python
-    caller has no other sign of progress. It reports what is known (splits so far, the
+    frame's cost per step grows faster than n² in its coordinates (about 4 ms at 300
+    modes; at 1000 the steps are no longer flat either: minutes), and a Python caller has
+    no other sign of progress. It reports what is known (splits so far, the
     simulated time against the contact's), no forecast: the steps stop being flat with
     the mode count somewhere past 300 modes (docs/kernel.md §5)."""
 
@@ -88,7 +89,7 @@ class LongRunNotice:
         splits = f"{self.splits} split{'s' * (self.splits != 1)}"
         print(f"fem-impact: still running after {elapsed:.0f} s: a clamped frame of {self.form.n} "
               f"coordinates steps in a modal form rebuilt at every split, at a cost per step that "
-              f"grows about like n³ "
+              f"grows faster than n² "
               f"(docs/kernel.md §5); {splits} so far, simulated time {t:.3g} s against a "
               f"contact of about {self.form.duration:.3g} s. Fewer modes run much faster.",
               file=sys.stderr, flush=True)

@@ -231,9 +231,9 @@ def scaling(args) -> dict:
         n = quick_modes if args.quick else target_modes
         key = f"bodies.{cost.FLEXIBLE[scene]}.modes.count"
         calls = {m: fem_call(scene, default_overrides(args) + [f"{key}={m}"]) for m in (30, n)}
-        calls[30]()                                   # warm
-        slow = scene.startswith("transverse") and not args.quick    # seconds to minutes a run
-        t = cost.alternating(calls, 1 if slow else args.repeats)
+        calls[30]()                                   # warm: the compiled pieces a size
+        calls[n]()                                    # needs are loaded (or compiled) first
+        t = cost.alternating(calls, args.repeats)
         ratio = t[n].cpu / t[30].cpu
         out[scene] = {"modes": [30, n], "cpu_s": [t[30].cpu, t[n].cpu], "steps": [t[30].result[1], t[n].result[1]],
                       "ratio": ratio, "target_modes": target_modes, "limit": limit}

@@ -206,9 +206,12 @@ def _unfinished(traj, initially, t_end, max_steps):
 
 
 def warm_up(nonlinear: bool = False):
-    """Compile the kernel's linear core (and with `nonlinear`, the nonlinear time loop) or
-    load them from the disk cache, with a small run each (`fem-impact compile`)."""
+    """Compile the kernel's linear core (and with `nonlinear`, the nonlinear time loop and
+    a clamped frame's split modes, `arrowhead.clamped_modes`) or load them from the disk
+    cache, with a small run each (`fem-impact compile`)."""
     from fem_impact.scene.loading import load_scene
     simulate(load_scene("axial-free", ["bodies.rod.modes.count=2", "solver.jit=true"]))
     if nonlinear:
+        from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
         simulate(load_scene("transverse-free", ["bodies.beam.modes.count=2", "solver.jit=true"]))
+        arrowhead_eigen(np.array([[2.0, 0.5], [0.5, 1.0]]), np.array([0.0, 4.0]))   # a split's types

@@ -1,5 +1,8 @@
 """Where the compiled kernel is cached, and when "auto" compiles (no compiling here)."""
 
+import importlib
+import sys
+
 import numpy as np
 import pytest
 
@@ -56,6 +59,9 @@ def test_the_kernel_locator_files_the_entries_in_the_cache_folder(tmp_path, monk
         assert found.get_cache_path() == str(jit.cache_dir())
         assert found.get_source_stamp() == jit.source_stamp()
     assert locator.from_function(driver.integrate, driver.__file__) is None
+    for module, name in jit.PIECES + jit.STATE_LOOPS:         # each names a function that exists
+        func = getattr(importlib.import_module(module), name)
+        assert locator.from_function(func, sys.modules[module].__file__).get_cache_path() == str(jit.cache_dir())
 
 
 def test_the_compiled_sources_are_the_kernels_modules():

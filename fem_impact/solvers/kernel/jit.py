@@ -53,7 +53,7 @@ ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
 # compiled pieces called from Python, cached alike: the per-length basis (for the nonlinear
 # loop run interpreted), a clamped frame's secular equation (a split's rebuild) and, beside the compiled nonlinear loop, its results' loops over
 # the states (fem_impact.results.diagnostics), which a warm "nonlinear" cache holds too
-PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"), ("fem_impact.solvers.kernel.arrowhead", "secular_solve"))
+PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"), ("fem_impact.solvers.kernel.arrowhead", "clamped_modes"))
 STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.motion", "momentum_rows"))
 # what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
 # cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:

@@ -21,6 +21,7 @@ import numpy as np
 def _loops():
     """(transposed, row by row): compiled loops of `repeat` transforms each."""
     import numba
+
     from fem_impact.model.equations import matmul
     from fem_impact.solvers.kernel import jit
     from fem_impact.solvers.kernel.form import to_physical_into
@@ -64,7 +65,7 @@ def main(argv=None):
         transposed(n, r_idx, e_idx, phi_t, e_scale, eta.copy(), x, 1)
         rows(n, r_idx, e_idx, phi, e_scale, eta.copy(), y, 1)
         print(f"{n:>11} {best['transposed'] * 1e6:>11.2f} {best['rows'] * 1e6:>11.2f} "
-              f"{best['rows'] / best['transposed']:>6.2f} {str(bool(np.array_equal(x, y))):>10}")
+              f"{best['rows'] / best['transposed']:>6.2f} {bool(np.array_equal(x, y))!s:>10}")
 
 
 if __name__ == "__main__":

@@ -42,6 +42,9 @@ def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch
     (folder / "motion.energy_rows-kernel.py311.nbi").write_bytes(b"")
     (folder / "motion.momentum_rows-kernel.py311.nbi").write_bytes(b"")
     assert jit.cache_is_warm("nonlinear")
+    assert not jit.piece_is_warm(*jit.CLAMPED_MODES)       # compiled by its first call
+    (folder / "arrowhead.clamped_modes-kernel.py311.nbi").write_bytes(b"")
+    assert jit.piece_is_warm(*jit.CLAMPED_MODES)
 
 
 @pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")

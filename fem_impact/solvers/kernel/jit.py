@@ -51,9 +51,11 @@ MODULES = ("fem_impact.model.equations", "fem_impact.contact.hertz", "fem_impact
 ENTRIES = {"linear": ("fem_impact.solvers.kernel.linear", "run_linear"),
            "nonlinear": ("fem_impact.solvers.kernel.driver", "run_kernel")}
 # compiled pieces called from Python, cached alike: the per-length basis (for the nonlinear
-# loop run interpreted), a clamped frame's secular equation (a split's rebuild) and, beside the compiled nonlinear loop, its results' loops over
+# loop run interpreted) and a clamped frame's split modes (`arrowhead`; `fem-impact compile
+# --nonlinear` compiles it); beside the compiled nonlinear loop, its results' loops over
 # the states (fem_impact.results.diagnostics), which a warm "nonlinear" cache holds too
-PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"), ("fem_impact.solvers.kernel.arrowhead", "clamped_modes"))
+CLAMPED_MODES = ("fem_impact.solvers.kernel.arrowhead", "clamped_modes")
+PIECES = (("fem_impact.solvers.kernel.basis", "fill_slot"), CLAMPED_MODES)
 STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.motion", "momentum_rows"))
 # what a cold compile costs (s of CPU, each entry alone in a fresh process with an empty
 # cache: benchmarks/kernel_speed.py's process costs; measured on this shared 2-core machine:
@@ -338,6 +340,13 @@ def index_name(kind: str) -> str:
 
 def _index_glob(module, name):
     return f"{module.rsplit('.', 1)[1]}.{name}-kernel.*.nbi"
+
+
+def piece_is_warm(module: str, name: str) -> bool:
+    """True when this version's compiled piece `name` of `module` (`PIECES`) is in the disk
+    cache; a piece compiles on its first call otherwise (a few seconds)."""
+    folder = cache_dir()
+    return folder.is_dir() and any(folder.glob(_index_glob(module, name)))
 
 
 def cache_is_warm(kind: str = "linear") -> bool:

@@ -116,7 +116,8 @@ def compile_command(args) -> int:
                          "(pip install numba, a core dependency, to compile it)")
     for kind in ["linear", "nonlinear"] if args.nonlinear else ["linear"]:
         # the nonlinear warm-up also compiles a clamped frame's split modes (`arrowhead`)
-        cold = not jit.cache_is_warm(kind) or (kind == "nonlinear" and not jit.piece_is_warm(*jit.CLAMPED_MODES))
+        cold = not jit.cache_is_warm(kind) or (
+            kind == "nonlinear" and not jit.piece_is_warm(*jit.CLAMPED_MODES))
         start = time.process_time()
         warm_up(nonlinear=kind == "nonlinear")
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "

@@ -100,8 +100,9 @@ def embedded_defect(u, k):
 
 # ---- the nonlinear step (docs/kernel.md §3, §5), numba-shaped: plain arrays in, results
 # and scratch in arrays the caller allocated once per run. The modal transform T enters as
-# (nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale), the Form's transposed (`form.to_modal_into`); L is the scene's Layout
-# (fem_impact.model.motion's equations).
+# (nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale), the Form's with its dense blocks
+# transposed (`form.to_modal_into`); L is the scene's Layout (fem_impact.model.motion's
+# equations).
 
 def forcing_into(beta, rest, u, f):
     """Modal forcing node values f (4, modes): the rest minus the contact forces along β."""

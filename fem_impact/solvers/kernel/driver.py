@@ -44,8 +44,8 @@ def run_kernel(w, z, rigid, beta, gamma_offset, g_modal, gravity_on, damping_on,
     """Integrate a nonlinear scene from (η, η̇) and the contacts `active` at t = 0 until
     separated for good, t_end (s) or max_steps. The first 16 arguments are those of
     `linear.run_linear`; then the modal transform (nr, r_idx, e_idx, phi_r_t, phi_r_inv_t,
-    e_scale: the Form's with its dense blocks transposed, `nonlinear_arguments`), the energy scale (J), the off-diagonal modal damping (nr, nr or empty) and the
-    Layout L. A run may continue one before it (`relinearised`): `u_start` are the contact
+    e_scale: the Form's, its dense blocks transposed, `nonlinear_arguments`), the energy
+    scale (J), the off-diagonal modal damping (nr, nr or empty) and the Layout L. A run may continue one before it (`relinearised`): `u_start` are the contact
     forces at the start (N), `ever` whether a contact has been active, `h_start` the first
     step's proposed length (s; 0 for the default, a thousandth of the contact time), and the
     memories start at memory0. Returns (steps, record rows, rest rows (steps, 4·modes),

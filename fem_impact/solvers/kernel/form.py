@@ -97,7 +97,7 @@ def is_linear(system):
 
 
 # coordinates from which a clamped frame's modes come from its secular equation (compiled:
-# 3.5× faster than the dense solve at 61 coordinates, 1.7× at 31, even at 21,
+# 3.0× faster than the dense solve at 61 coordinates, 1.8× at 31, 1.2× at 21,
 # benchmarks/clamped_eigen.py, docs/kernel.md §5); below it the dense solve, whose roots err
 # by < 1e-9 there, keeps the default 30-mode scenes' figures as they were published
 ARROWHEAD_FROM = 64
@@ -288,8 +288,8 @@ def to_modal_into(nr, r_idx, e_idx, phi_r_inv_t, e_scale, x, eta):
     """η = T⁻¹ x into eta (T: the dense block phi_r on the coordinates r_idx, the scales
     e_scale on e_idx). The dense block comes transposed, (T⁻¹)ᵀ: compiled, xᵀ(T⁻¹)ᵀ is a
     loop whose inner index runs along a row, over independent sums, which vectorises;
-    T⁻¹x row by row is one chain of dependent additions (3.6× slower at 300 coordinates,
-    docs/kernel.md §5). Both add the same products in the same order."""
+    T⁻¹x row by row is one chain of dependent additions (7× slower at 301 coordinates,
+    `benchmarks/modal_transform.py`). Both add the same products in the same order."""
     eta[:nr] = matmul(x[r_idx], phi_r_inv_t)
     eta[nr:] = x[e_idx] / e_scale
 

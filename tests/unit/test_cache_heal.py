@@ -6,7 +6,8 @@ beside it, in tmp_path) goes through the same guard, `cache_heal.heal_on_load`, 
 
 import importlib.util
 import io
-import os
+import pickle
+import random
 
 import pytest
 
@@ -46,7 +47,7 @@ def _truncate_data(index, data):
 
 
 def _random_index(index, data):
-    index.write_bytes(os.urandom(256))
+    index.write_bytes(random.Random(16).randbytes(256))      # seeded: one damage every run
 
 
 def _empty_index(index, data):
@@ -69,6 +70,17 @@ def test_an_unreadable_cache_is_removed_and_rebuilt(cached, damage):
     again = _fresh_dispatcher(folder, stream)
     assert again(1, 2) == 3 and again.stats.cache_hits          # the rebuilt cache loads
     assert len(stream.getvalue().splitlines()) == 1
+
+
+def test_the_notice_is_one_line_whatever_the_error_says(tmp_path):
+    """An unpickler's message can hold a newline (numba's cache index is a pickle): the
+    notice is still one line on stderr."""
+    stream = io.StringIO()
+    error = pickle.UnpicklingError("A load persistent id instruction was encountered,\nbut no "
+                                   "persistent_load function was specified.")
+    cache_heal._notice(error, [tmp_path / "a.nbi"], tmp_path, stream)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 1 and "encountered, but no" in lines[0] and "a.nbi" in lines[0]
 
 
 def test_a_readable_cache_is_left_alone_and_errors_of_the_code_propagate(cached):

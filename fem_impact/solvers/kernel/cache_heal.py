@@ -38,8 +38,9 @@ def discard(cache_file) -> list[Path]:
 
 def _notice(exc, removed, folder, stream):
     names = ", ".join(p.name for p in removed) or "nothing (the files could not be removed)"
+    reason = " ".join(str(exc).split())[:80]        # one line, whatever the unpickler says
     print(f"fem-impact: the compiled-kernel cache could not be read ({type(exc).__name__}: "
-          f"{str(exc)[:80]}); removed {names} from {folder}; compiling it again",
+          f"{reason}); removed {names} from {folder}; compiling it again",
           file=stream if stream is not None else sys.stderr, flush=True)
 
 

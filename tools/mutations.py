@@ -215,6 +215,12 @@ MUTATIONS = (
              "        if abs(w) <= 16.0 * _EPS * (", "        if abs(w) <= 1e8 * _EPS * (",
              "a clamped frame's modes taken from roots of its secular equation 10⁷ times looser",
              ("tests/unit/test_relinearised.py",)),
+    Mutation("peak force read only at the largest node value", "fem_impact/solvers/kernel/trajectory.py",
+             "    rows = values[top + 0.5 * (LEBESGUE - 1.0) * (top - low) >= best]",
+             "    rows = values[top >= best]",
+             "the contact's peak force taken from the step with the largest node force only, where "
+             "the Lebesgue bound says a neighbouring step's cubic may rise higher",
+             ("tests/unit/test_cubic_maxima.py",)),
     Mutation("clamped-frame modes misnormalised", "fem_impact/solvers/kernel/arrowhead.py",
              "        unit = 1.0 / math.sqrt(root * slope)",
              "        unit = 1.0 / math.sqrt(1.000001 * root * slope)",

@@ -141,15 +141,18 @@ def _mode_index(modes, beta):
 
 def top_modes_share(system, form, y):
     """Share of the vibration energy held by the highest tenth of the elastic modes."""
+    elastic, top = system.structural(("top_tenth", form.w.tobytes()), lambda: _top_tenth(form))
+    if not top.size:
+        return 0.0
     n = system.nfree
-    eta, vel = modal_rows(form, y[None, :n])[0], modal_rows(form, y[None, n:2 * n])[0]
+    eta, vel = modal_rows(form, np.stack((y[:n], y[n:2 * n])))
     energy = 0.5 * (vel * vel + (form.w * eta) ** 2)
-    elastic = ~form.rigid
-    if not elastic.any():
-        return 0.0
-    w, e = form.w[elastic], energy[elastic]
-    total = e.sum()
-    if total <= 0.0:
-        return 0.0
-    top = max(1, len(w) // 10)
-    return float(e[np.argsort(w)][-top:].sum() / total)
+    total = energy[elastic].sum()
+    return float(energy[top].sum() / total) if total > 0.0 else 0.0
+
+
+def _top_tenth(form):
+    """(the elastic modes, the highest tenth of them by frequency) as index arrays."""
+    elastic = np.flatnonzero(~form.rigid)
+    by_frequency = elastic[np.argsort(form.w[elastic], kind="stable")]
+    return elastic, by_frequency[-max(1, len(elastic) // 10):] if elastic.size else elastic

@@ -24,3 +24,23 @@ def test_cubic_maxima_match_a_fine_sampling():
     assert np.all(exact - sampled <= 1e-6 * scale)
     inside = exact > np.maximum(c[:, 0], c.sum(axis=1)) + 1e-3 * scale
     assert inside.sum() > 50                           # many maxima are interior points
+
+
+def test_the_peak_over_steps_reads_only_the_steps_that_can_hold_it():
+    """`cubic_peak` evaluates the closed form only where the Lebesgue bound lets a cubic
+    exceed the largest node value; it must still be the largest of all rows' maxima, on
+    random rows and on a smooth pulse sampled in steps (where the peak lies between nodes),
+    exactly (the same closed form on the same rows). LEBESGUE is the nodes' Λ = 1.5 with
+    its 0.1 % margin: a Λ below 1.5 could skip the row that holds the peak."""
+    from fem_impact.solvers.kernel.basis import NODES
+    from fem_impact.solvers.kernel.trajectory import LEBESGUE, cubic_peak
+    assert 1.5 <= LEBESGUE <= 1.5015
+    rng = np.random.default_rng(3)
+    for values in (rng.normal(size=(50, 4)), rng.normal(size=(1, 4))):
+        assert cubic_peak(values) == cubic_maxima(values).max()
+    for shift in np.linspace(0.0, 1.0, 7):
+        starts = (np.arange(40) + shift) / 40.0
+        t = starts[:, None] + NODES[None, :] / 40.0
+        pulse = np.sin(np.pi * np.clip(t, 0.0, 1.0)) ** 1.5
+        assert cubic_peak(pulse) == cubic_maxima(pulse).max()
+        assert cubic_peak(pulse) > pulse.max()          # the peak lies inside a step

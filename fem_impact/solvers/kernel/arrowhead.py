@@ -96,7 +96,10 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
     for j in range(N):
         dp[j], cp[j] = d[poles[j]], c[poles[j]]
     top = dp[N - 1] + cp.sum() / s                  # the last root lies below
-    g = np.empty(N)
+    g, ratio = np.empty(N), np.empty(N)
+    for j in range(N):
+        col = f[poles[j]]
+        ratio[j] = border[col] / diag[col]
     lam[0], phi_t[0, a] = 0.0, 1.0 / math.sqrt(diag[a])
     for i in range(N):
         if N == 1:
@@ -106,26 +109,27 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
             root = secular_root(dp, cp, s, i, top, g)
         if not math.isfinite(root):
             return False
-        # x = [1, λ bⱼ / (kⱼ − λ mⱼ)] = [1, λ bⱼ / (mⱼ (dⱼ − λ))], normed by xᵀMx = λ f′(λ)
+        # x = [1, λ bⱼ / (kⱼ − λ mⱼ)] = [1, λ bⱼ / (mⱼ (dⱼ − λ))], normed by xᵀMx = λ f′(λ);
+        # g becomes 1/(dⱼ − λ): one division a pole, the loops' cost (`secular_root`)
         slope = 0.0
         for j in range(N):
-            slope += cp[j] / (g[j] * g[j])
+            g[j] = 1.0 / g[j]
+            slope += cp[j] * g[j] * g[j]
         unit = 1.0 / math.sqrt(root * slope)
         lam[1 + i], phi_t[1 + i, a] = root, unit
         for j in range(N):
-            col = f[poles[j]]
-            phi_t[1 + i, col] = root / diag[col] * border[col] / g[j] * unit
+            phi_t[1 + i, f[poles[j]]] = root * ratio[j] * g[j] * unit
     r = 1 + N
     for j in range(f.shape[0]):
         if c[j] == 0.0:
             lam[r], phi_t[r, f[j]] = d[j], 1.0 / math.sqrt(diag[f[j]])
             r += 1
-    for i in range(n):                              # M Φ, M diagonal but for row and column a
-        for q in range(n):
-            mass_phi[i, q] = diag[i] * phi_t[q, i] + border[i] * phi_t[q, a]
+    # M Φ, M diagonal but for row and column a, a mode (a row of Φᵀ, read along) at a time:
+    # 0.11 ms at 300 modes against 0.27 reading Φᵀ down its columns
     for q in range(n):
         total = 0.0
         for i in range(n):
+            mass_phi[i, q] = diag[i] * phi_t[q, i] + border[i] * phi_t[q, a]
             total += border[i] * phi_t[q, i]
         mass_phi[a, q] += total
     return True
@@ -135,32 +139,31 @@ def secular_root(d, c, s, i, top, g):
     """Root i (NaN if it did not converge) between poles dᵢ and dᵢ₊₁ (the last: below
     `top`), found relative to its nearer pole, and the differences dⱼ − λ into g (N,).
     The middle way pairs the root's two neighbouring poles (the last root: the top two);
-    the poles below the pair and above it are summed apart: ψ < 0 < φ, no cancellation."""
+    the poles below the pair and above it are summed apart: ψ < 0 < φ, no cancellation.
+    The first iterate is the middle between the poles, whose sign says which is nearer:
+    that pole becomes the origin, and the first step starts from there (a pass over the
+    poles fewer than testing the middle apart: 4.5 passes a root at 300 modes, not 5.3)."""
     N = d.shape[0]
     half = 0.5 * ((d[i + 1] if i < N - 1 else top) - d[i])
-    at_lower = True                                 # the last root's origin is the highest pole
-    if i < N - 1:                                   # below the middle: origin dᵢ, else dᵢ₊₁
-        value = s
-        for j in range(N):
-            value += c[j] / (d[j] - (d[i] + half))
-        at_lower = value >= 0.0
-    origin = d[i] if at_lower else d[i + 1]
-    lo, hi = (0.0, half) if at_lower else (-half, 0.0)      # the root's bracket about its origin
-    if i == N - 1:
-        hi = 2.0 * half
-    tau, p = 0.5 * (lo + hi), min(i, N - 2)
-    for _ in range(ITERATIONS):
+    p = min(i, N - 2)
+    origin, tau, lo, hi = d[i], half, 0.0, 2.0 * half       # the last root: about the top pole
+    for iteration in range(ITERATIONS):
         psi = dpsi = phi = dphi = 0.0
-        for j in range(N):
+        for j in range(p + 1):                      # one division a pole: the loop's cost
             g[j] = (d[j] - origin) - tau
-            t = c[j] / g[j]
-            if j <= p:
-                psi += t
-                dpsi += t / g[j]
-            else:
-                phi += t
-                dphi += t / g[j]
+            inverse = 1.0 / g[j]
+            t = c[j] * inverse
+            psi += t
+            dpsi += t * inverse
+        for j in range(p + 1, N):
+            g[j] = (d[j] - origin) - tau
+            inverse = 1.0 / g[j]
+            t = c[j] * inverse
+            phi += t
+            dphi += t * inverse
         w = s + psi + phi
+        if iteration == 0 and i < N - 1 and w < 0.0:        # above the middle: origin dᵢ₊₁
+            origin, tau, lo, hi = d[i + 1], -half, -half, 0.0
         if abs(w) <= 16.0 * _EPS * (s + phi - psi + abs(tau) * (dpsi + dphi)):
             return origin + tau
         if w < 0.0:

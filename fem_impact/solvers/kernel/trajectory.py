@@ -9,6 +9,7 @@ adds what only the kernel tracks (viscous contact damping, the laws' memories).
 
 from __future__ import annotations
 
+import math
 from functools import cached_property
 
 import numpy as np
@@ -169,26 +170,48 @@ class KernelTrajectory:
         steps = R.active[:, k] if self.steps else np.zeros(0, dtype=bool)
         if not steps.any():
             return 0.0, 0.0
-        force = float(np.max(cubic_maxima(R.u[steps, k])))
+        force = cubic_peak(R.u[steps, k])
         if F.law[k] == laws.HERTZ:
             stiffness = F.law_params[k, 0]
             return float((force / stiffness) ** (2.0 / 3.0)), force
         return float(R.gamma[steps, k].max()), force
 
 
-SIGNS = np.array([[1.0], [-1.0]])          # the two roots of P', one per row of the stack
+# Lebesgue constant of the nodes, Λ = max over [0, 1] of Σ|ℓ_m(s)| (1.5; sampled, with a
+# margin): a cubic through node values v departs from their middle (max v + min v)/2 by at
+# most Λ (max v − min v)/2 anywhere on [0, 1]
+_S = np.linspace(0.0, 1.0, 10_001)
+LEBESGUE = 1.001 * float(np.abs(np.vander(_S, 4, increasing=True) @ LAG.T).sum(axis=1).max())
+
+
+def cubic_peak(values):
+    """The largest value on [0, 1] of the cubics through the rows of node values (S, 4),
+    S ≥ 1: `cubic_maxima` of only the rows that can exceed the largest node value, those
+    whose bound max v + (Λ − 1)(max v − min v)/2 reaches it (a step or two at a smooth
+    peak, so its cost does not grow with the steps)."""
+    top, low = values.max(axis=1), values.min(axis=1)
+    best = float(top.max())
+    rows = values[top + 0.5 * (LEBESGUE - 1.0) * (top - low) >= best]
+    return max(best, float(cubic_maxima(rows).max()))
 
 
 def cubic_maxima(values):
     """Per row of node values (S, 4): the cubic's largest value on [0, 1]."""
-    c = values @ LAG                              # monomial coefficients in s, per row
-    best = np.maximum(c[:, 0], c.sum(axis=1))     # s = 0 and s = 1
-    c0, c1, c2, c3 = c.T
-    a, b, d = 3.0 * c3, 2.0 * c2, c1              # P'(s) = a s² + b s + d
-    disc = b * b - 4.0 * a * d
-    real = disc >= 0.0
-    root = np.sqrt(np.where(real, disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):   # both roots at once: (2, S)
-        s = np.where(a != 0.0, (-b + SIGNS * root) / (2.0 * a), np.where(b != 0.0, -d / b, 0.0))
-    s = np.where(real & (s > 0.0) & (s < 1.0), s, 0.0)
-    return np.maximum(best, (c0 + s * (c1 + s * (c2 + s * c3))).max(axis=0))
+    return np.array([_cubic_maximum(*c) for c in (values @ LAG).tolist()])
+
+
+def _cubic_maximum(c0, c1, c2, c3):
+    """The largest value on [0, 1] of c₀ + c₁s + c₂s² + c₃s³: at an end or at a root of
+    P′(s) = a s² + b s + d inside (closed form)."""
+    best = max(c0, c0 + c1 + c2 + c3)
+    a, b, d = 3.0 * c3, 2.0 * c2, c1
+    if a != 0.0:
+        disc = b * b - 4.0 * a * d
+        root = math.sqrt(disc) if disc >= 0.0 else math.nan       # NaN: no s inside
+        roots = ((-b + root) / (2.0 * a), (-b - root) / (2.0 * a))
+    else:
+        roots = (-d / b,) if b != 0.0 else ()
+    for s in roots:
+        if 0.0 < s < 1.0:
+            best = max(best, c0 + s * (c1 + s * (c2 + s * c3)))
+    return best

@@ -111,9 +111,9 @@ def _secular_residuals(M, K, lam):
 def test_a_clamped_frames_modes_are_its_secular_roots_to_round_off(modes):
     """`arrowhead.arrowhead_eigen` on the clamped frame's M(q) (its rotation bordering the
     modes) at a turned, bent configuration: every λ is a root of the secular equation to
-    1e-14 relative (measured ≤ 1.5e-16 in extended precision; the dense solve of L⁻¹KL⁻ᵀ
+    1e-14 relative (measured ≤ 2.3e-15 in extended precision; the dense solve of L⁻¹KL⁻ᵀ
     misses by 6.3e-11 at 30 modes and 9.0e-9 at 300, its error ε ω_c² against the lowest
-    ω²); Φᵀ M Φ = I to 1e-9, the round-off ε·cond(M) ≈ 5e-9 (measured 3.4e-11 and 7.6e-12,
+    ω²); Φᵀ M Φ = I to 1e-9, the round-off ε·cond(M) ≈ 5e-9 (measured 3.4e-11 and 5.9e-12,
     as the dense solve's), Φᵀ K Φ = diag λ to 1e-12 of λ_max (measured 5e-16); Φ⁻¹ = Φᵀ M;
     and λ = 0 once, the rigid rotation."""
     from fem_impact.solvers.kernel.arrowhead import arrowhead_eigen
@@ -154,7 +154,7 @@ def test_the_clamped_modes_are_plain_python_and_the_dense_solve_serves_uncompile
     compiled one's modes (to 1e-13 of each array's largest entry: the two may contract
     products into fused multiply-adds differently, nothing else). Where it would run
     interpreted (no numba, FEM_IMPACT_JIT=0) `arrowhead_eigen` declines: its loops would
-    cost about 35 times the dense solve."""
+    cost about 15 times the dense solve at 300 modes."""
     from fem_impact.solvers.kernel import arrowhead
     M, K = _turned_bent_pencil(30)
     compiled = arrowhead.arrowhead_eigen(M, K)

@@ -67,13 +67,15 @@ def test_a_large_clamped_frame_splits_by_its_secular_equation_as_it_did_densely(
     """From `form.ARROWHEAD_FROM` coordinates a split's modes come from the frame's secular
     equation (O(n²), every ω² to round-off) instead of the dense solve (O(n³), ω² off by
     ε ω_c²: 9e-9 of the lowest at 300 modes). 150 modes: e agrees with the dense splits' run
-    to 1e-8 (the documented accuracy of e; measured 2.9e-9), and its energy balance closes
-    to 1e-7 of the energy that moves, as the smaller frames' do (measured 2.5e-8, the dense
-    splits' 5.2e-8)."""
+    to 1e-8 (the documented accuracy of e; measured 2.1e-10, 2.9e-9 at the previous stop),
+    and its energy balance closes to 2e-7 of the energy that moves (measured 7.0e-8, 2.5e-8
+    at the previous stop, the dense splits' 5.2e-8): a clamped frame's balance at the
+    default rtol moves between 1e-8 and 1.3e-7 with the round-off of its splits, which
+    shifts the step decisions (docs/kernel.md §5), so 2e-7 bounds that spread."""
     from fem_impact.solvers.kernel import form
     count = ["bodies.beam.modes.count=150", "solver.jit=false"]
     secular = fem_impact.simulate(fem_impact.load_scene(SCENE, count))
     monkeypatch.setattr(form, "ARROWHEAD_FROM", 10 ** 9)
     dense = fem_impact.simulate(fem_impact.load_scene(SCENE, count))
     assert secular.e == pytest.approx(dense.e, abs=1e-8)
-    assert secular.energy_error < 1e-7 and secular.e != dense.e
+    assert secular.energy_error < 2e-7 and secular.e != dense.e

@@ -17,7 +17,7 @@ xᵀ M x = λ f′(λ), a sum of positive terms. Each root is found relative to 
 every λ − dⱼ keeps its relative accuracy however close λ lies to a pole; the dense solve
 of L⁻¹ K L⁻ᵀ, whose norm is the coupled mode's ω_c² (10¹⁸ rad²/s² at 300 modes), errs by
 ε ω_c² in every eigenvalue. O(n²) a solve, in scalar loops numba compiles (`clamped_modes`):
-1.8 ms at 300 modes against the dense solve's 14 (O(n³)), 0.09 against 0.15 at 30
+1.1 ms at 300 modes against the dense solve's 13.5 (O(n³)), 0.07 against 0.14 at 30
 (`benchmarks/clamped_eigen.py`).
 """
 
@@ -37,9 +37,10 @@ def arrowhead_eigen(M, K):
     pencil (diag K, M), or None when it is not one coordinate without stiffness bordering
     a diagonal block with distinct frequencies, or a root did not converge: the dense
     solve serves those, and it serves where numba does not run (FEM_IMPACT_JIT=0 or no
-    numba): `clamped_modes`' scalar loops interpreted take about 35 times the dense
-    solve (0.59 s against 17 ms at 300 modes). Φ and Φ⁻¹ come as transposed views of
-    C-ordered arrays, the layout the nonlinear loop reads them in (`form.to_modal_into`)."""
+    numba): `clamped_modes`' scalar loops interpreted take about 15 times the dense
+    solve (0.27–0.52 s against 24–31 ms at 300 modes, two runs). Φ and Φ⁻¹ come as
+    transposed views of C-ordered arrays, the layout the nonlinear loop reads them in
+    (`form.to_modal_into`)."""
     global _CLAMPED_MODES
     n = M.shape[0]
     soft = np.flatnonzero(K == 0.0)
@@ -66,7 +67,7 @@ def arrowhead_eigen(M, K):
     if _CLAMPED_MODES is None:
         from fem_impact.solvers.kernel import jit
         _CLAMPED_MODES = jit.compiled_function(clamped_modes)
-    if _CLAMPED_MODES is clamped_modes:      # not compiled: its loops would cost 35× the dense solve
+    if _CLAMPED_MODES is clamped_modes:      # not compiled: its loops would cost 15× the dense solve
         return None
     lam, phi_t, mass_phi = np.empty(n), np.zeros((n, n)), np.empty((n, n))
     try:
@@ -89,7 +90,7 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
     mass_phi (M Φ): the rigid rotation, the coupled modes from the secular equation with
     the poles d[poles] (ascending, distinct) and the modes the rotation does not reach
     (c = 0). Compiled where numba is installed (`jit.compiled_function`): scalar loops over
-    the n² entries, 1.8 ms at 300 modes where the same iteration written in NumPy over all
+    the n² entries, 1.1 ms at 300 modes where the same iteration written in NumPy over all
     roots at once took 5.2 (docs/kernel.md §5). False if a root did not converge."""
     n, N = diag.shape[0], poles.shape[0]
     dp, cp = np.empty(N), np.empty(N)

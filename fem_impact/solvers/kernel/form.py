@@ -97,7 +97,7 @@ def is_linear(system):
 
 
 # coordinates from which a clamped frame's modes come from its secular equation (compiled:
-# 3.0× faster than the dense solve at 61 coordinates, 1.8× at 31, 1.2× at 21,
+# 4.0× faster than the dense solve at 61 coordinates, 1.9× at 31, 1.2× at 21,
 # benchmarks/clamped_eigen.py, docs/kernel.md §5); below it the dense solve, whose roots err
 # by < 1e-9 there, keeps the default 30-mode scenes' figures as they were published
 ARROWHEAD_FROM = 64

@@ -15,6 +15,9 @@ takes the command's output as Markdown (tables). Run from the repository root:
     python tools/readme_outputs.py SUBSTRING ...       # only the blocks whose command contains one
     python tools/readme_outputs.py --file docs/x.md    # one file (repeatable), all or SUBSTRING's
     python tools/readme_outputs.py --list              # the files and commands, running nothing
+
+The outputs go into each file as it is when its commands have ended, so a page edited
+while a benchmark runs keeps the edit.
 """
 
 import argparse
@@ -39,22 +42,39 @@ def _checkout_env() -> dict:
 
 def refresh(text: str, only=()) -> str:
     """`text` with every output block refreshed (or those whose command contains one of `only`)."""
-    def run(match):
-        md = match["mdcmd"] is not None
-        command = match["mdcmd"] if md else match["cmd"]
-        if only and not any(part in command for part in only):
-            return match.group(0)
+    return substitute(text, outputs(text, only))
+
+
+def outputs(text: str, only=()) -> dict:
+    """{command: what it prints now} of the blocks of `text` (those whose command contains
+    one of `only`), each command run once."""
+    out = {}
+    for command in commands(text):
+        if command in out or (only and not any(part in command for part in only)):
+            continue
         print(f"running: {command}", file=sys.stderr, flush=True)
         argv = shlex.split(command)
         if argv[0] == "fem-impact":
             argv = [sys.executable, "-m", "fem_impact.cli"] + argv[1:]
         elif argv[0] == "python":
             argv = [sys.executable] + argv[1:]
-        out = subprocess.run(argv, capture_output=True, text=True, check=True, env=_checkout_env()).stdout
+        out[command] = subprocess.run(argv, capture_output=True, text=True, check=True,
+                                      env=_checkout_env()).stdout
+    return out
+
+
+def substitute(text: str, outs: dict) -> str:
+    """`text` with the body of each block whose command is in `outs` replaced by its output."""
+    def body(match):
+        md = match["mdcmd"] is not None
+        command = match["mdcmd"] if md else match["cmd"]
+        if command not in outs:
+            return match.group(0)
+        out = outs[command]
         if md:
             return match.group(5) + out + ("" if out.endswith("\n") else "\n") + match.group(8)
         return match.group(1) + out + match.group(4)
-    return BLOCK.sub(run, text)
+    return BLOCK.sub(body, text)
 
 
 def quoted_files(root: Path = Path(".")) -> list:
@@ -79,8 +99,11 @@ def main(argv=None) -> int:
             for command in commands(text):
                 print(f"{path}: {command}")
             continue
-        new = refresh(text, tuple(args.only))
-        if new != text:
+        outs = outputs(text, tuple(args.only))
+        # the file as it is now: the commands take minutes, and edits made meanwhile stay
+        now = path.read_text(encoding="utf-8")
+        new = substitute(now, outs)
+        if new != now:
             path.write_text(new, encoding="utf-8")
     return 0
 

@@ -3,6 +3,7 @@ reference every field the validators read (fem_impact.scene.schema), with the ra
 check; the CLI reference every option of every parser (docs/_ext/femdocs.py)."""
 
 import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -88,3 +89,23 @@ def test_every_quoted_output_names_its_command():
     commands = [c for f in files for c in readme_outputs.commands(f.read_text(encoding="utf-8"))]
     assert "fem-impact run axial-rigid" in commands and "fem-impact paper" in commands
     assert any(c.startswith("python tools/docs_figures.py") for c in commands)
+
+
+def test_quoted_outputs_go_into_the_file_as_it_is_when_the_command_ends(tmp_path, monkeypatch):
+    """tools/readme_outputs.py runs a block's command (benchmarks take minutes), then puts
+    its output into the file as it is by then: an edit made meanwhile outside the block
+    stays, a block of another command is left alone."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import readme_outputs
+    page = tmp_path / "page.md"
+    block = "<!-- output: python -c \"print('new')\" -->\n```text\nold\n```\n"
+    other = "<!-- output: python -c \"print('other')\" -->\n```text\nkept\n```\n"
+    page.write_text("intro\n" + block + other, encoding="utf-8")
+
+    def run_and_edit(argv, **kwargs):
+        page.write_text("edited meanwhile\n" + block + other, encoding="utf-8")
+        return subprocess.CompletedProcess(argv, 0, stdout="new\n", stderr="")
+    monkeypatch.setattr(readme_outputs.subprocess, "run", run_and_edit)
+    assert readme_outputs.main(["--file", str(page), "print('new')"]) == 0
+    assert page.read_text(encoding="utf-8") == ("edited meanwhile\n" + block.replace("old", "new")
+                                                + other)

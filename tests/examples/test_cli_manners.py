@@ -14,6 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from child_signals import default_sigint
+
 import fem_impact
 from fem_impact.cli import main
 
@@ -138,7 +140,7 @@ def test_ctrl_c_one_line_exit_130_no_files(tmp_path):
     # surely still going (a compiled loop would not see the signal until it returned)
     proc = subprocess.Popen(MODULE + ["run", "transverse-rigid", "--set", "bodies.beam.modes.count=1000",
                                       "--set", "solver.jit=false", "--csv", str(csv)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint)
     try:
         _wait_for_numpy(proc)
         time.sleep(0.3)

@@ -11,6 +11,8 @@ import textwrap
 
 import pytest
 
+from child_signals import default_sigint
+
 from fem_impact.modal.fe_mesh import MESH_DIR
 
 pytestmark = pytest.mark.example
@@ -33,13 +35,9 @@ SIGNAL_MID_EXPORT = textwrap.dedent("""
 """)
 
 
-def _default_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_DFL)   # a background shell may ignore it
-
-
 def _run(argv, **kw):
     return subprocess.run([sys.executable, *argv], capture_output=True, text=True,
-                          timeout=120, preexec_fn=_default_sigint, **kw)
+                          timeout=120, preexec_fn=default_sigint, **kw)
 
 
 @pytest.mark.parametrize("name, code, words", [("SIGTERM", 128 + signal.SIGTERM, ""),

@@ -16,6 +16,8 @@ import time
 import numpy as np
 import pytest
 
+from child_signals import default_sigint
+
 import fem_impact
 from fem_impact.sweeps.worker import RESULT_FIELDS
 
@@ -69,7 +71,8 @@ def test_interrupted_sweep_resumes_to_the_same_table(tmp_path):
     args = ["sweep", "axial-free", "--vary", f"bodies.striker.velocity.0=linspace(0.5,5,{POINTS})",
             "--set", FEW_MODES, "--out", str(tmp_path / "cut")]
     proc = subprocess.Popen(CLI + args + ["--jobs", "2"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=default_sigint)
     results = tmp_path / "cut" / "results.csv"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None and (

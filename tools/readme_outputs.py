@@ -40,11 +40,6 @@ def _checkout_env() -> dict:
     return env
 
 
-def refresh(text: str, only=()) -> str:
-    """`text` with every output block refreshed (or those whose command contains one of `only`)."""
-    return substitute(text, outputs(text, only))
-
-
 def outputs(text: str, only=()) -> dict:
     """{command: what it prints now} of the blocks of `text` (those whose command contains
     one of `only`), each command run once."""

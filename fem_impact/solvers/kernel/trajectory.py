@@ -177,11 +177,15 @@ class KernelTrajectory:
         return float(R.gamma[steps, k].max()), force
 
 
-# Lebesgue constant of the nodes, Λ = max over [0, 1] of Σ|ℓ_m(s)| (1.5; sampled, with a
-# margin): a cubic through node values v departs from their middle (max v + min v)/2 by at
-# most Λ (max v − min v)/2 anywhere on [0, 1]
-_S = np.linspace(0.0, 1.0, 10_001)
-LEBESGUE = 1.001 * float(np.abs(np.vander(_S, 4, increasing=True) @ LAG.T).sum(axis=1).max())
+def _lebesgue_constant():
+    """Λ = max over [0, 1] of Σ|ℓ_m(s)| of the nodes (1.5), sampled, with a 0.1 % margin: a
+    cubic through node values v departs from their middle (max v + min v)/2 by at most
+    Λ (max v − min v)/2 anywhere on [0, 1]."""
+    s = np.linspace(0.0, 1.0, 10_001)
+    return 1.001 * float(np.abs(np.vander(s, 4, increasing=True) @ LAG.T).sum(axis=1).max())
+
+
+LEBESGUE = _lebesgue_constant()
 
 
 def cubic_peak(values):

@@ -215,6 +215,12 @@ MUTATIONS = (
              "        if abs(w) <= 16.0 * _EPS * (", "        if abs(w) <= 1e8 * _EPS * (",
              "a clamped frame's modes taken from roots of its secular equation 10⁷ times looser",
              ("tests/unit/test_relinearised.py",)),
+    Mutation("Ctrl-C not held while numba compiles", "fem_impact/solvers/kernel/jit.py",
+             "    return whole_compiles(heal_on_load(numba.njit(cache=True)(func)))",
+             "    return heal_on_load(numba.njit(cache=True)(func))",
+             "an interrupt during a compile raised inside llvmlite's ctypes callbacks, where it is "
+             "lost or leaves a half-built library",
+             ("tests/unit/test_interrupts.py",)),
     Mutation("peak force read only at the largest node value", "fem_impact/solvers/kernel/trajectory.py",
              "    rows = values[top + 0.5 * (LEBESGUE - 1.0) * (top - low) >= best]",
              "    rows = values[top >= best]",

@@ -122,12 +122,10 @@ def compiled_entry(kind: str = "linear"):
     if kind in _COMPILED:
         return _COMPILED[kind]
     defer_blas_probe()
-    import numba
-    from fem_impact.solvers.kernel.cache_heal import heal_on_load
     _register_jitable()
     _install_locator()
     module, name = ENTRIES[kind]
-    func = heal_on_load(numba.njit(cache=True)(getattr(importlib.import_module(module), name)))
+    func = _dispatcher(getattr(importlib.import_module(module), name))
     _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
     return _COMPILED[kind]
 
@@ -230,12 +228,19 @@ def compiled_function(func):
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
         defer_blas_probe()
-        import numba
-        from fem_impact.solvers.kernel.cache_heal import heal_on_load
         _register_jitable()
         _install_locator()
-        _COMPILED[key] = heal_on_load(numba.njit(cache=True)(func))     # a damaged cache: rebuilt
+        _COMPILED[key] = _dispatcher(func)
     return _COMPILED[key]
+
+
+def _dispatcher(func):
+    """numba's cached dispatcher of `func`: a damaged cache is rebuilt (`cache_heal`), and
+    Ctrl-C during a compile or cache load takes effect when it ends (`interrupts`)."""
+    import numba
+    from fem_impact.solvers.kernel.cache_heal import heal_on_load
+    from fem_impact.solvers.kernel.interrupts import whole_compiles
+    return whole_compiles(heal_on_load(numba.njit(cache=True)(func)))
 
 
 def _install_locator():

@@ -98,11 +98,14 @@ def process_costs(args, repeats) -> dict:
     run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate("
                      "fem_impact.load_scene('transverse-free', ['solver.jit=true']))"]
     # the load alone, measured inside the child after an interpreted run has imported the
-    # rest: numba's import, the cache load and a 2-mode compiled run
+    # rest: the compiled core's load (the module built ahead, or numba and its cache where
+    # that build failed: then numba's import is timed first) and a 2-mode compiled run
     load = [sys.executable, "-c", "import time, fem_impact; from fem_impact.simulation import warm_up; "
+            "from fem_impact.solvers.kernel import jit; "
             "fem_impact.simulate(fem_impact.load_scene('axial-free', ['bodies.rod.modes.count=2', "
-            "'solver.jit=false'])); c = time.process_time(); import numba; i = time.process_time() - c; "
-            "warm_up(); print(time.process_time() - c, i)"]
+            "'solver.jit=false'])); c = time.process_time(); aot = jit.ahead_of_time(); "
+            "exec('import numba') if not aot else None; i = time.process_time() - c; "
+            "warm_up(); import sys; print(time.process_time() - c, i, float('numba' in sys.modules))"]
     whole = [sys.executable, "-m", "fem_impact", "run", "axial-free"] + (
         ["--set", "solver.jit=false"] if args.interpreted else [])
     numpy = [sys.executable, "-c", "import numpy"]
@@ -129,9 +132,11 @@ def process_costs(args, repeats) -> dict:
             out["warm_process_cpu_s"] = min(r[0][0] for r in rows)
             out["warm_load_cpu_s"] = min(r[1][0] for r in rows)
             out["numba_import_cpu_s"] = min(r[1][1] for r in rows)
-            print(f"warm load (numba import + cache load + a 2-mode run, inside a fresh process): "
-                  f"{out['warm_load_cpu_s']:.3f} s CPU, of which numba's import "
-                  f"{out['numba_import_cpu_s']:.3f} s; the whole warm process "
+            out["numba_imported"] = bool(rows[0][1][2])
+            core = ("the extension module built ahead of time, numba not imported" if not out["numba_imported"]
+                    else f"numba's cached dispatcher, numba's import {out['numba_import_cpu_s']:.3f} s of it")
+            print(f"warm load (the compiled core's load + a 2-mode run, inside a fresh process): "
+                  f"{out['warm_load_cpu_s']:.3f} s CPU ({core}); the whole warm process "
                   f"{out['warm_process_cpu_s']:.2f} s CPU")
         rounds = [[cost.child_cost(argv, env) for argv in (numpy, imports, whole)] for _ in range(repeats)]
     out["numpy_import_cpu_s"], out["fem_impact_import_cpu_s"], out["whole_process_cpu_s"] = (

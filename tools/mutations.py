@@ -221,6 +221,12 @@ MUTATIONS = (
              "an interrupt during a compile raised inside llvmlite's ctypes callbacks, where it is "
              "lost or leaves a half-built library",
              ("tests/unit/test_interrupts.py",)),
+    Mutation("core built ahead: a damaged module kept", "fem_impact/solvers/kernel/aot.py",
+             "        if path.is_file() and not path.is_symlink():\n            path.unlink()",
+             "        if False:\n            path.unlink()",
+             "a module that cannot be imported stays in the cache: every run fails to load it and "
+             "rebuilds",
+             ("tests/unit/test_aot.py",)),
     Mutation("peak force read only at the largest node value", "fem_impact/solvers/kernel/trajectory.py",
              "    rows = values[top + 0.5 * (LEBESGUE - 1.0) * (top - low) >= best]",
              "    rows = values[top >= best]",

@@ -114,6 +114,8 @@ def compile_command(args) -> int:
     if not jit.numba_available():
         raise SceneError("compile", "numba is not installed: the kernel runs interpreted "
                          "(pip install numba, a core dependency, to compile it)")
+    from fem_impact.solvers.kernel import aot
+    aot.forget_failure(jit.cache_dir())         # a build that failed before is tried again
     for kind in ["linear", "nonlinear"] if args.nonlinear else ["linear"]:
         # the nonlinear warm-up also compiles a clamped frame's split modes (`arrowhead`)
         cold = not jit.cache_is_warm(kind) or (

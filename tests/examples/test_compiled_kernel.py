@@ -30,23 +30,55 @@ CASES = [("axial-free", []), ("axial-free", FEW + ["bodies.rod.modes.damping_rat
                          "bodies.striker.youngs_modulus=210e9"]),
          ("axial-free", FEW + ['contacts.impact.law="hunt-crossley"', "contacts.impact.restitution=0.6"])]
 CHILD = """
-import gc, json, sys
+import ctypes, gc, json, sys
 import fem_impact
+from fem_impact.solvers.kernel import jit
 from numba.core.runtime import _nrt_python, rtsys
 _nrt_python.memsys_enable_stats()
 
 
-def unreleased(run):
-    # numba's arrays allocated by two more compiled runs and not released once they are
+class MallInfo2(ctypes.Structure):
+    _fields_ = [(name, ctypes.c_size_t) for name in
+                ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks",
+                 "fordblks", "keepcost")]
+
+
+def heap_in_use():
+    # bytes malloc has handed out and not had back (glibc); None elsewhere
+    try:
+        info = ctypes.CDLL(None).mallinfo2
+    except (AttributeError, OSError):
+        return None
+    info.restype = MallInfo2
+    got = info()
+    return got.uordblks + got.hblkhd
+
+
+def unreleased(run, linear):
+    # numba's arrays allocated by more compiled runs and not released once they are
     # dropped: the entries' plain reference counts (solvers/kernel/refcounts.py) must
-    # release every array, as numba's atomic ones do
+    # release every array, as numba's atomic ones do. The linear core built ahead of time
+    # (solvers/kernel/aot.py) has numba's runtime compiled into it, whose counts this
+    # process cannot read: there the heap in use after 200 more runs is compared (with the
+    # plain decref made never to release, 0.42 MB a run at 30 modes; released, 0-1 bytes)
+    if linear and jit.ahead_of_time():
+        for _ in range(20):
+            run()
+        gc.collect()
+        before = heap_in_use()
+        for _ in range(200):
+            run()
+        gc.collect()
+        after = heap_in_use()
+        return "heap bytes a run", 0 if before is None else max(after - before, 0) // 200
     gc.collect()
     before = rtsys.get_allocation_stats()
     for _ in range(2):
         run()
     gc.collect()
     after = rtsys.get_allocation_stats()
-    return after.alloc - before.alloc, (after.alloc - before.alloc) - (after.free - before.free)
+    assert after.alloc > before.alloc, "numba allocated nothing: not the compiled entry"
+    return "arrays", (after.alloc - before.alloc) - (after.free - before.free)
 
 
 out, lazy = [], []
@@ -59,10 +91,11 @@ for scene, overrides in json.loads(sys.argv[1]):
                 plain.trajectory.compiled, fast.trajectory.compiled, fast.energy_error,
                 bool(fast.trajectory.form.linear), plain.energy_error, plain.conservation,
                 fast.conservation, unreleased(lambda: fem_impact.simulate(
-                    fem_impact.load_scene(scene, overrides + ["solver.jit=true"])))])
+                    fem_impact.load_scene(scene, overrides + ["solver.jit=true"])), fast.trajectory.form.linear)])
 print(json.dumps({"cases": out, "no_scipy_linalg": lazy}))
 """
 COMPILE_TIMEOUT = 600        # s of wall time: a compile the session's warm-up did not do
+HEAP_SLACK = 2048            # bytes a run
 
 
 def compare_in_a_child(cases, timeout, linear):
@@ -77,9 +110,12 @@ def compare_in_a_child(cases, timeout, linear):
         # linear run, interpreted or compiled, imports it
         assert printed["no_scipy_linalg"][0], "a compiled linear run imported scipy.linalg"
     for (scene, plain_e, fast_e, plain_steps, fast_steps, plain_c, fast_c, energy, is_linear,
-         plain_energy, plain_kept, fast_kept, (allocated, unreleased)) in printed["cases"]:
+         plain_energy, plain_kept, fast_kept, (what, unreleased)) in printed["cases"]:
         assert is_linear == linear and fast_c and not plain_c
-        assert allocated > 0 and unreleased == 0, (scene, allocated, unreleased)
+        # arrays counted by numba: none kept; the heap of the core built ahead: less than
+        # HEAP_SLACK a run (malloc's bookkeeping and Python's own objects, a few hundred
+        # bytes), against 0.42 MB a run at 30 modes when its counts never release
+        assert unreleased <= (HEAP_SLACK if what == "heap bytes a run" else 0), (scene, what, unreleased)
         assert fast_e == pytest.approx(plain_e, abs=1e-12), scene
         # the steps in contact: the same algorithm takes the same steps there (round-off
         # moves an acceptance or two). The flight after the last separation is not compared:
@@ -119,3 +155,26 @@ NONLINEAR_TIMEOUT = 1800     # s of wall time: the nonlinear loop compiles in ~4
 def test_compiled_nonlinear_loop_matches_the_interpreted_one():
     compare_in_a_child(NONLINEAR_CASES, NONLINEAR_TIMEOUT, linear=False)
     assert jit.cache_is_warm("nonlinear")
+
+
+LOAD_ONLY = """
+import sys, time
+import fem_impact
+start = time.process_time()
+result = fem_impact.simulate('axial-free')
+print(result.trajectory.compiled, "numba" in sys.modules, time.process_time() - start)
+"""
+
+
+@pytest.mark.timeout(COMPILE_TIMEOUT + 60)
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+@pytest.mark.skipif(os.environ.get("FEM_IMPACT_AOT") == "0" or not jit.ahead_of_time(),
+                    reason="the linear core is numba's dispatcher here (FEM_IMPACT_AOT=0, or its build failed)")
+def test_a_warm_linear_run_is_compiled_without_loading_numba():
+    """The linear core built ahead of time is an extension module: a fresh process runs it
+    compiled and never imports numba (its start-up was nine tenths of a warm load)."""
+    done = subprocess.run([sys.executable, "-c", LOAD_ONLY], capture_output=True, text=True,
+                          timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    assert done.returncode == 0, done.stderr[-2000:]
+    compiled, numba_loaded, _ = done.stdout.split()
+    assert compiled == "True" and numba_loaded == "False", done.stdout

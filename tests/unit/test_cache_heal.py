@@ -95,9 +95,11 @@ def test_a_readable_cache_is_left_alone_and_errors_of_the_code_propagate(cached)
 
 def test_the_kernel_entries_are_guarded(monkeypatch):
     """`compiled_entry` and `compiled_function` wrap what they compile without compiling it
-    (numba compiles lazily)."""
+    (numba compiles lazily); the linear core is numba's dispatcher with FEM_IMPACT_AOT=0
+    (the module built ahead of time heals itself: tests/unit/test_aot.py)."""
     from fem_impact.solvers.kernel import basis
     monkeypatch.setattr(jit, "_COMPILED", {})
+    monkeypatch.setenv("FEM_IMPACT_AOT", "0")
     for kind in ("linear", "nonlinear"):
         entry = jit.compiled_entry(kind)
         entry = getattr(entry, "func", entry)                  # the first call's announcement

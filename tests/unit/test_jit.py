@@ -26,7 +26,10 @@ def test_auto_compiles_linear_scenes_and_nonlinear_ones_only_when_asked_or_cache
 
 
 def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch):
+    """numba's index files, where the linear core is numba's dispatcher (FEM_IMPACT_AOT=0);
+    the module built ahead of time: test_the_core_built_ahead_is_warm_once_its_module_is_there."""
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setenv("FEM_IMPACT_AOT", "0")
     folder = jit.cache_dir()
     assert folder.parent == tmp_path / "fem-impact" / "numba"
     assert folder.name == jit.source_stamp() and len(folder.name) == 16
@@ -45,6 +48,20 @@ def test_cache_folder_follows_the_sources_not_the_checkout(tmp_path, monkeypatch
     assert not jit.piece_is_warm(*jit.CLAMPED_MODES)       # compiled by its first call
     (folder / "arrowhead.clamped_modes-kernel.py311.nbi").write_bytes(b"")
     assert jit.piece_is_warm(*jit.CLAMPED_MODES)
+
+
+def test_the_core_built_ahead_is_warm_once_its_module_is_there(tmp_path, monkeypatch):
+    from fem_impact.solvers.kernel import aot
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    folder = jit.cache_dir()
+    folder.mkdir(parents=True)
+    (folder / "linear.run_linear-kernel.py311.nbi").write_bytes(b"")
+    assert jit.ahead_of_time() and not jit.cache_is_warm("linear")   # numba's index: not what loads
+    aot.module_path(folder).write_bytes(b"")
+    assert jit.cache_is_warm("linear")
+    (folder / aot.FAILED).write_text("no compiler")
+    assert not jit.ahead_of_time()                       # numba's dispatcher from now on
 
 
 @pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")

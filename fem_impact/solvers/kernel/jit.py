@@ -5,7 +5,9 @@ from them (`register_jitable`: callable from compiled code, unchanged from Pytho
 cached on disk so that later processes load it instead of compiling (docs/kernel.md §6):
 
 * "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
-  numba-shaped scalar loops, so it compiles in seconds and loads in a fraction of one;
+  numba-shaped scalar loops, so it compiles in seconds; built ahead of time into an
+  extension module (`aot`), it loads in a hundredth of a second without numba (numba's
+  cached dispatcher where that build fails, or with FEM_IMPACT_AOT=0);
 * "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies: plain
   arrays in and work arrays allocated once per run like the core, but it calls the scene's
   equations (`fem_impact.model.motion`, numpy-shaped: SciPy's right-hand side runs them
@@ -67,7 +69,8 @@ COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 # about 20 % faster than with plain counts alone, for 2 s more of compile; the nonlinear
 # loop, ten times larger, gains nothing from either for 6 s more
 LLVM_INLINE_THRESHOLD = 225
-ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False)}
+ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False),
+              "fem_impact_linear_core": (3000, True)}        # the linear core built ahead (`aot`)
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
@@ -121,17 +124,35 @@ def compiled_entry(kind: str = "linear"):
     cache on its first call in the process; a cold cache is announced on stderr."""
     if kind in _COMPILED:
         return _COMPILED[kind]
-    defer_blas_probe()
-    _register_jitable()
-    _install_locator()
-    module, name = ENTRIES[kind]
-    func = _dispatcher(getattr(importlib.import_module(module), name))
+    if kind == "linear" and ahead_of_time():
+        from fem_impact.solvers.kernel import aot
+        _COMPILED[kind] = aot.load(cache_dir()) or _Announced(None, kind)
+        return _COMPILED[kind]
+    func = _dispatched(kind)
     _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
     return _COMPILED[kind]
 
 
+def ahead_of_time() -> bool:
+    """Whether the linear core is the extension module built ahead of time (`aot`): unless
+    FEM_IMPACT_AOT=0 is set or building it failed here; numba's cached dispatcher otherwise."""
+    from fem_impact.solvers.kernel import aot
+    return os.environ.get("FEM_IMPACT_AOT") != "0" and not aot.failed(cache_dir())
+
+
+def _dispatched(kind):
+    """The entry `kind` as numba's cached dispatcher."""
+    defer_blas_probe()
+    _register_jitable()
+    _install_locator()
+    module, name = ENTRIES[kind]
+    return _dispatcher(getattr(importlib.import_module(module), name))
+
+
 class _Announced:
-    """A compiled entry whose first call compiles: says so on stderr (what, why, how long)."""
+    """A compiled entry whose first call compiles: says so on stderr (what, why, how long).
+    With no `func`, the linear core built ahead of time (`aot`), or numba's dispatcher of
+    it where that build fails."""
 
     def __init__(self, func, kind):
         self.func, self.kind, self.done = func, kind, False
@@ -142,8 +163,11 @@ class _Announced:
         print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
               f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
               f"{cache_dir()})", file=sys.stderr, flush=True)
+        if self.func is None:
+            from fem_impact.solvers.kernel import aot
+            self.func = aot.build(args, cache_dir()) or _dispatched(self.kind)
         with optimised_once(ENTRIES[self.kind][1]):
-            out = self.func(*args)
+            out = call(self.func, *args)
         if self.kind == "nonlinear":
             _compile_state_loops(args)
         self.done = True
@@ -279,8 +303,8 @@ def call(entry, *args):
     a signature, a call compiles nothing (the arguments are built C-ordered, of fixed
     types: `linear_arguments`, `driver.nonlinear_arguments`), so it goes straight in: a
     clamped frame calls it once a split (every one or two steps)."""
-    if getattr(entry, "overloads", None):       # compiled (an `_Announced` entry compiles first)
-        return entry(*args)
+    if getattr(entry, "overloads", None) or not (isinstance(entry, _Announced) or hasattr(entry, "py_func")):
+        return entry(*args)     # compiled, or the core built ahead (an `_Announced` entry compiles first)
     import warnings
     from numba.core.errors import NumbaPerformanceWarning
     with warnings.catch_warnings():
@@ -361,6 +385,12 @@ def cache_is_warm(kind: str = "linear") -> bool:
     folder = cache_dir()
     if (kind, folder) in _WARM:
         return True
+    if kind == "linear" and ahead_of_time():
+        from fem_impact.solvers.kernel import aot
+        if aot.module_path(folder).is_file():
+            _WARM.add((kind, folder))
+            return True
+        return False
     globs = [index_name(kind)] + ([_index_glob(*key) for key in STATE_LOOPS] if kind == "nonlinear" else [])
     warm = folder.is_dir() and all(any(folder.glob(g)) for g in globs)
     if warm:

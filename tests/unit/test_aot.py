@@ -1,0 +1,93 @@
+"""The linear core built ahead of time (solvers/kernel/aot.py): where its module lives, a
+module that cannot be loaded, a build that fails, Ctrl-C during a build. No compiling here:
+the real build is the session's warm-up (tests/conftest.py) and its results are checked in
+tests/examples/test_compiled_kernel.py."""
+
+import importlib.machinery
+import io
+import os
+import signal
+import sys
+
+import pytest
+
+from fem_impact.solvers.kernel import aot, jit
+
+pytestmark = pytest.mark.timeout(60)
+
+
+def test_the_module_is_named_for_this_cpu_and_this_python(tmp_path):
+    path = aot.module_path(tmp_path)
+    assert path.parent == tmp_path
+    assert path.name == f"{aot.MODULE}-{aot.host_cpu()}{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+    assert len(aot.host_cpu()) == 12 and int(aot.host_cpu(), 16) >= 0
+
+
+def test_a_module_that_cannot_be_loaded_is_removed_with_one_line(tmp_path, monkeypatch):
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    assert aot.load(tmp_path) is None and stream.getvalue() == ""      # none there: nothing said
+    path = aot.module_path(tmp_path)
+    path.write_bytes(b"\x7fELF not really a shared object")
+    assert aot.load(tmp_path) is None
+    assert not path.exists()
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 1 and str(path) in lines[0] and "built again" in lines[0]
+
+
+def test_what_is_not_a_regular_file_is_never_loaded_removed_or_replaced(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    path = aot.module_path(tmp_path)
+    path.mkdir()
+    assert aot.load(tmp_path) is None and path.is_dir()
+    with pytest.raises(FileExistsError, match="not a regular file"):
+        aot._compile_into((), tmp_path)
+    assert path.is_dir()
+
+
+def test_a_failed_build_says_why_once_and_hands_the_core_to_numba(tmp_path, monkeypatch):
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+
+    def no_compiler(args, folder):
+        raise RuntimeError("Attempted to compile AOT function without the compiler")
+    monkeypatch.setattr(aot, "_compile_into", no_compiler)
+    assert aot.build((1.0,), tmp_path) is None
+    said = stream.getvalue().splitlines()
+    assert len(said) == 1 and "without the compiler" in said[0] and "fem-impact compile" in said[0]
+    assert aot.failed(tmp_path) and "RuntimeError" in (tmp_path / aot.FAILED).read_text()
+    aot.forget_failure(tmp_path)
+    assert not aot.failed(tmp_path)
+
+
+def test_the_first_compiled_run_falls_back_to_numbas_dispatcher(tmp_path, monkeypatch):
+    """A cold cache whose build fails: the run announces the compile once and is computed
+    by numba's dispatcher of the same source (here a stand-in)."""
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    monkeypatch.setattr(jit, "_COMPILED", {})
+    monkeypatch.setattr(aot, "build", lambda args, folder: None)
+    monkeypatch.setattr(jit, "_dispatched", lambda kind: (lambda *args: ("numba's dispatcher", args)))
+    entry = jit.compiled_entry("linear")
+    assert jit.call(entry, 1, 2) == ("numba's dispatcher", (1, 2))
+    assert jit.call(entry, 3) == ("numba's dispatcher", (3,))
+    assert stream.getvalue().count("compiling the modal kernel's linear core") == 1
+
+
+def test_ctrl_c_during_a_build_is_an_interrupt_not_a_failure(tmp_path, monkeypatch):
+    """Ctrl-C reaches the C compiler too, which dies: the build's error is then the
+    interrupt's doing, so no failure is noted (the next run builds) and KeyboardInterrupt
+    is raised once the build has returned."""
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        monkeypatch.setattr(signal, "getsignal", lambda signum: signal.default_int_handler)
+
+    def interrupted(args, folder):
+        os.kill(os.getpid(), signal.SIGINT)
+        raise RuntimeError("gcc: interrupted")
+    monkeypatch.setattr(aot, "_compile_into", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        aot.build((1.0,), tmp_path)
+    assert not aot.failed(tmp_path)

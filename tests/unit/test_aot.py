@@ -91,3 +91,12 @@ def test_ctrl_c_during_a_build_is_an_interrupt_not_a_failure(tmp_path, monkeypat
     with pytest.raises(KeyboardInterrupt):
         aot.build((1.0,), tmp_path)
     assert not aot.failed(tmp_path)
+
+
+def test_a_cache_folder_that_cannot_be_made_hands_the_core_to_numba(tmp_path, monkeypatch):
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert aot.build((1.0,), blocker / "cache") is None
+    assert "could not be built" in stream.getvalue() and blocker.read_text() == "not a folder"

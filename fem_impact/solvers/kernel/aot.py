@@ -100,9 +100,9 @@ def build(args, folder: Path):
     on stderr and in `FAILED`). Ctrl-C takes effect when the build ends."""
     from fem_impact.solvers.kernel.interrupts import deferred_interrupt
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
     with deferred_interrupt():
         try:
+            folder.mkdir(parents=True, exist_ok=True)
             _compile_into(args, folder)
             reason = None
         except Exception as error:  # noqa: BLE001 - any failure of the build hands the core to numba's dispatcher

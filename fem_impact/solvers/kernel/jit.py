@@ -76,7 +76,10 @@ _ENABLED = []
 _WARM = set()
 
 
+@functools.lru_cache(maxsize=1)
 def numba_available() -> bool:
+    """Whether numba is installed; asked once a process (a linear run's core, built ahead,
+    does not import numba, so the question would search sys.path at every run)."""
     try:
         import importlib.util
         return importlib.util.find_spec("numba") is not None

@@ -50,11 +50,13 @@ def test_a_failed_build_says_why_once_and_hands_the_core_to_numba(tmp_path, monk
     monkeypatch.setattr(sys, "stderr", stream)
 
     def no_compiler(args, folder):
-        raise RuntimeError("Attempted to compile AOT function without the compiler")
+        raise RuntimeError("Attempted to compile AOT function without the compiler used by `numpy.distutils` "
+                           "present. If using conda try:\n\n#> conda install gcc_linux-64 gxx_linux-64")
     monkeypatch.setattr(aot, "_compile_into", no_compiler)
     assert aot.build((1.0,), tmp_path) is None
     said = stream.getvalue().splitlines()
     assert len(said) == 1 and "without the compiler" in said[0] and "fem-impact compile" in said[0]
+    assert "conda" not in said[0]
     assert aot.failed(tmp_path) and "RuntimeError" in (tmp_path / aot.FAILED).read_text()
     aot.forget_failure(tmp_path)
     assert not aot.failed(tmp_path)

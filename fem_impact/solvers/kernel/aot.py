@@ -157,9 +157,10 @@ def _temporary_files_in(folder: Path):
 
 
 def _one_line(error) -> str:
-    """An error as its type and its last line (a compiler's message ends with its verdict)."""
+    """An error as its type and its first sentence (numba.pycc's "... without the compiler
+    ... present", before its conda hint; distutils' "command 'gcc' failed ...")."""
     lines = str(error).strip().splitlines()
-    return f"{type(error).__name__}: {lines[-1] if lines else ''}"
+    return f"{type(error).__name__}: {lines[0].split('. ')[0] if lines else ''}"
 
 
 def _note_failure(folder: Path, reason: str) -> None:

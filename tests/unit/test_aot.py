@@ -9,27 +9,57 @@ import os
 import signal
 import sys
 
+import numpy as np
 import pytest
 
 from fem_impact.solvers.kernel import aot, jit
+from fem_impact.solvers.kernel.linear import run_linear as CORE
 
 pytestmark = pytest.mark.timeout(60)
 
 
-def test_the_module_is_named_for_this_cpu_and_this_python(tmp_path):
-    path = aot.module_path(tmp_path)
+TYPES = aot.argument_types((np.zeros(3), 1.0))
+
+
+def test_the_module_is_named_for_this_cpu_these_argument_types_and_this_python(tmp_path):
+    path = aot.module_path(tmp_path, CORE, TYPES)
     assert path.parent == tmp_path
-    assert path.name == f"{aot.MODULE}-{aot.host_cpu()}{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+    assert path.name.startswith(f"fem_impact_run_linear-{aot.host_cpu()}-")
+    assert path.name.endswith(importlib.machinery.EXTENSION_SUFFIXES[0])
     assert len(aot.host_cpu()) == 12 and int(aot.host_cpu(), 16) >= 0
+    assert not aot.any_built(tmp_path, CORE)
+    path.write_bytes(b"")
+    assert aot.any_built(tmp_path, CORE)
+
+
+@pytest.mark.parametrize("other", [
+    (np.zeros(3, dtype=np.int64), 1.0),           # read as float64 by a float64 signature
+    (np.zeros((3, 1)), 1.0),                      # read as 1-D
+    (np.zeros(6)[::2], 1.0),                      # strided, read as contiguous
+    (np.zeros((2, 3)).T, 1.0),                    # Fortran order
+    (np.zeros(3), 1),                             # an int where a float was compiled
+    (np.zeros(3), True),
+    ((np.zeros(3), 1.0),),                        # a tuple of them
+])
+def test_arguments_of_other_types_get_a_module_of_their_own(tmp_path, other):
+    """pycc's wrapper reads each argument as its signature's type without checking it, so
+    every difference numba's typing sees must name another module."""
+    readonly = np.zeros(3)
+    readonly.flags.writeable = False
+    assert aot.argument_types(other) != TYPES
+    assert aot.module_path(tmp_path, CORE, aot.argument_types(other)) != aot.module_path(tmp_path, CORE, TYPES)
+    assert aot.argument_types((readonly, 1.0)) != TYPES
+    assert aot.argument_types((np.ones(3), 2.0)) == TYPES      # the values do not matter
+    assert aot.argument_types((np.ones(3), np.float64(2.0))) == TYPES   # nor a float's kind
 
 
 def test_a_module_that_cannot_be_loaded_is_removed_with_one_line(tmp_path, monkeypatch):
     stream = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)
-    assert aot.load(tmp_path) is None and stream.getvalue() == ""      # none there: nothing said
-    path = aot.module_path(tmp_path)
+    assert aot.load(tmp_path, CORE, TYPES) is None and stream.getvalue() == ""      # none there: nothing said
+    path = aot.module_path(tmp_path, CORE, TYPES)
     path.write_bytes(b"\x7fELF not really a shared object")
-    assert aot.load(tmp_path) is None
+    assert aot.load(tmp_path, CORE, TYPES) is None
     assert not path.exists()
     lines = stream.getvalue().splitlines()
     assert len(lines) == 1 and str(path) in lines[0] and "built again" in lines[0]
@@ -37,11 +67,11 @@ def test_a_module_that_cannot_be_loaded_is_removed_with_one_line(tmp_path, monke
 
 def test_what_is_not_a_regular_file_is_never_loaded_removed_or_replaced(tmp_path, monkeypatch):
     monkeypatch.setattr(sys, "stderr", io.StringIO())
-    path = aot.module_path(tmp_path)
+    path = aot.module_path(tmp_path, CORE, TYPES)
     path.mkdir()
-    assert aot.load(tmp_path) is None and path.is_dir()
+    assert aot.load(tmp_path, CORE, TYPES) is None and path.is_dir()
     with pytest.raises(FileExistsError, match="not a regular file"):
-        aot._compile_into((), tmp_path)
+        aot._compile_into(CORE, (), path)
     assert path.is_dir()
 
 
@@ -49,17 +79,17 @@ def test_a_failed_build_says_why_once_and_hands_the_core_to_numba(tmp_path, monk
     stream = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stream)
 
-    def no_compiler(args, folder):
+    def no_compiler(func, args, target):
         raise RuntimeError("Attempted to compile AOT function without the compiler used by `numpy.distutils` "
                            "present. If using conda try:\n\n#> conda install gcc_linux-64 gxx_linux-64")
     monkeypatch.setattr(aot, "_compile_into", no_compiler)
-    assert aot.build((1.0,), tmp_path) is None
+    assert aot.build(CORE, (1.0,), tmp_path, TYPES) is None
     said = stream.getvalue().splitlines()
     assert len(said) == 1 and "without the compiler" in said[0] and "fem-impact compile" in said[0]
     assert "conda" not in said[0]
-    assert aot.failed(tmp_path) and "RuntimeError" in (tmp_path / aot.FAILED).read_text()
+    assert aot.failed(tmp_path, CORE) and "RuntimeError" in (tmp_path / "fem_impact_run_linear.failed").read_text()
     aot.forget_failure(tmp_path)
-    assert not aot.failed(tmp_path)
+    assert not aot.failed(tmp_path, CORE)
 
 
 def test_the_first_compiled_run_falls_back_to_numbas_dispatcher(tmp_path, monkeypatch):
@@ -70,7 +100,8 @@ def test_the_first_compiled_run_falls_back_to_numbas_dispatcher(tmp_path, monkey
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
     monkeypatch.setattr(jit, "_COMPILED", {})
-    monkeypatch.setattr(aot, "build", lambda args, folder: None)
+    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    monkeypatch.setattr(aot, "build", lambda func, args, folder, types: None)
     monkeypatch.setattr(jit, "_dispatched", lambda kind: (lambda *args: ("numba's dispatcher", args)))
     entry = jit.compiled_entry("linear")
     assert jit.call(entry, 1, 2) == ("numba's dispatcher", (1, 2))
@@ -86,13 +117,13 @@ def test_ctrl_c_during_a_build_is_an_interrupt_not_a_failure(tmp_path, monkeypat
     if signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
         monkeypatch.setattr(signal, "getsignal", lambda signum: signal.default_int_handler)
 
-    def interrupted(args, folder):
+    def interrupted(func, args, target):
         os.kill(os.getpid(), signal.SIGINT)
         raise RuntimeError("gcc: interrupted")
     monkeypatch.setattr(aot, "_compile_into", interrupted)
     with pytest.raises(KeyboardInterrupt):
-        aot.build((1.0,), tmp_path)
-    assert not aot.failed(tmp_path)
+        aot.build(CORE, (1.0,), tmp_path, TYPES)
+    assert not aot.failed(tmp_path, CORE)
 
 
 def test_a_cache_folder_that_cannot_be_made_hands_the_core_to_numba(tmp_path, monkeypatch):
@@ -100,5 +131,24 @@ def test_a_cache_folder_that_cannot_be_made_hands_the_core_to_numba(tmp_path, mo
     monkeypatch.setattr(sys, "stderr", stream)
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    assert aot.build((1.0,), blocker / "cache") is None
+    assert aot.build(CORE, (1.0,), blocker / "cache", TYPES) is None
     assert "could not be built" in stream.getvalue() and blocker.read_text() == "not a folder"
+
+
+def test_each_set_of_argument_types_runs_its_own_module(tmp_path, monkeypatch):
+    """The entry looks its module up by the call's argument types, once a set: a call
+    with another dtype never reaches a module compiled for the first."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    monkeypatch.setattr(jit, "_COMPILED", {})
+    loads = []
+
+    def load(folder, func, types):
+        loads.append(types)
+        return lambda *args: ("module", len(loads))
+    monkeypatch.setattr(aot, "load", load)
+    entry = jit.compiled_entry("linear")
+    assert jit.call(entry, np.zeros(3), 1.0) == ("module", 1)
+    assert jit.call(entry, np.ones(3), 2.0) == ("module", 1)             # the same types: loaded once
+    assert jit.call(entry, np.zeros(3, dtype=np.int64), 1.0) == ("module", 2)
+    assert loads == [TYPES, aot.argument_types((np.zeros(3, dtype=np.int64), 1.0))]

@@ -58,9 +58,9 @@ def test_the_core_built_ahead_is_warm_once_its_module_is_there(tmp_path, monkeyp
     folder.mkdir(parents=True)
     (folder / "linear.run_linear-kernel.py311.nbi").write_bytes(b"")
     assert jit.ahead_of_time() and not jit.cache_is_warm("linear")   # numba's index: not what loads
-    aot.module_path(folder).write_bytes(b"")
+    aot.module_path(folder, linear.run_linear, aot.argument_types((np.zeros(2),))).write_bytes(b"")
     assert jit.cache_is_warm("linear")
-    (folder / aot.FAILED).write_text("no compiler")
+    (folder / "fem_impact_run_linear.failed").write_text("no compiler")
     assert not jit.ahead_of_time()                       # numba's dispatcher from now on
 
 

@@ -1,4 +1,4 @@
-"""The compiled core built ahead of time: an extension module that loads without numba.
+"""The compiled core built ahead of time: extension modules that load without numba.
 
 A core loaded from numba's own cache costs every fresh process numba's start-up: its
 import, its CPU target's registries and the cache's LLVM bitcode, 0.38–0.57 s of CPU of a
@@ -7,14 +7,20 @@ warm load, nine tenths of it numba's and the same for one entry or several (docs
 `numba.pycc` into an extension module in the kernel's cache folder (`jit.cache_dir()`),
 through the same LLVM pipeline as the cached entry (`jit.optimised_once`: its reference
 counts plain, `refcounts`), for this host's CPU; later processes import that module like
-any other, and numba is not imported by a linear run at all.
+any other, and numba is not imported by a linear run at all. The pieces the nonlinear loop
+calls from Python when it runs interpreted (`jit.PIECES`: the per-length basis, a clamped
+frame's split modes) are built so too, a module each, so that an interpreted nonlinear
+run does not import numba either.
 
 The module's name says which CPU it was built for (`host_cpu`), so a cache folder shared
 by machines of different CPUs (a home directory on a cluster) never runs code built for
-another's instructions. Building needs a C compiler and setuptools (numba.pycc compiles its
+another's instructions, and for which argument types (`argument_types`): pycc's wrapper
+does not check them (an int64 array is read as float64, a 2-D one as 1-D, a float
+truncated to an int), so a call whose types differ gets a module of its own, as numba's
+dispatcher compiles a signature of its own. Building needs a C compiler and setuptools (numba.pycc compiles its
 runtime's C sources beside the kernel). Where it fails (no compiler, a numba without
-`pycc`), `build` says why in one line on stderr and leaves a note (`FAILED`) so that the
-process and later ones use numba's cached dispatcher instead, as before;
+`pycc`), `build` says why in one line on stderr and leaves a note (`NAME.failed`) so that
+the process and later ones use numba's cached dispatcher instead, as before;
 `fem-impact compile` tries again. A module that cannot be imported (damaged, or built by
 another Python) is removed and rebuilt.
 """
@@ -33,8 +39,13 @@ import tempfile
 import warnings
 from pathlib import Path
 
-MODULE = "fem_impact_linear_core"
-FAILED = MODULE + ".failed"
+import numpy as np
+
+PREFIX = "fem_impact_"             # a module is named PREFIX + the function it exports
+
+
+def module_name(func) -> str:
+    return PREFIX + func.__name__
 
 
 @functools.lru_cache(maxsize=1)
@@ -57,35 +68,68 @@ def host_cpu() -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def module_path(folder: Path) -> Path:
-    """Where the module built for this host lives in `folder`."""
-    return Path(folder) / f"{MODULE}-{host_cpu()}{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+def argument_types(args) -> tuple:
+    """What numba's typing reads of each argument: an array's dtype, dimensions, layout
+    (C, else F, else neither, as `numba.typeof` reads it), whether it is writeable and
+    aligned; a scalar's type; a tuple's fields."""
+    return tuple(_argument_type(a) for a in args)
 
 
-def failed(folder: Path) -> bool:
-    """True when building the module failed here for this version (numba's dispatcher runs
-    the core instead)."""
-    return (Path(folder) / FAILED).is_file()
+def _argument_type(a):
+    if isinstance(a, np.ndarray):
+        flags = a.flags
+        layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
+        return (a.dtype.str, a.ndim, layout, flags.writeable, flags.aligned)
+    if isinstance(a, tuple):
+        return (type(a).__name__,) + tuple(_argument_type(v) for v in a)
+    if isinstance(a, np.generic):
+        return a.dtype.str
+    return _PYTHON_SCALARS.get(type(a), type(a).__name__)
+
+
+# numba reads a Python scalar as these (so 0.5 and np.float64(0.5) are one type)
+_PYTHON_SCALARS = {bool: "|b1", int: "<i8", float: "<f8", complex: "<c16"}
+
+
+def module_path(folder: Path, func, types: tuple) -> Path:
+    """Where the module of `func` built for this host and these argument types lives in
+    `folder`."""
+    key = hashlib.sha256(repr(types).encode()).hexdigest()[:10]
+    return Path(folder) / f"{module_name(func)}-{host_cpu()}-{key}{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+
+
+def any_built(folder: Path, func) -> bool:
+    """True when a module of `func` for this host is in `folder` (for any argument types)."""
+    folder = Path(folder)
+    pattern = f"{module_name(func)}-{host_cpu()}-*{importlib.machinery.EXTENSION_SUFFIXES[0]}"
+    return folder.is_dir() and any(folder.glob(pattern))
+
+
+def failed(folder: Path, func) -> bool:
+    """True when building `func`'s module failed here for this version (numba's dispatcher
+    runs it instead)."""
+    return (Path(folder) / (module_name(func) + ".failed")).is_file()
 
 
 def forget_failure(folder: Path) -> None:
-    """Let the next run try to build the module again."""
-    note = Path(folder) / FAILED
-    if note.is_file():
-        note.unlink()
+    """Let the next runs try to build the modules again."""
+    folder = Path(folder)
+    for note in folder.glob(PREFIX + "*.failed") if folder.is_dir() else ():
+        if note.is_file():
+            note.unlink()
 
 
-def load(folder: Path):
-    """The module's `run_linear` from `folder`, or None where it is not there; a module
-    that cannot be imported is removed (the next build replaces it)."""
-    path = module_path(folder)
+def load(folder: Path, func, types: tuple):
+    """`func` from its module for `types` in `folder`, or None where it is not there; a
+    module that cannot be imported is removed (the next build replaces it)."""
+    path = module_path(folder, func, types)
     if not path.is_file():
         return None
     try:
-        spec = importlib.util.spec_from_file_location(MODULE, path)
+        spec = importlib.util.spec_from_file_location(module_name(func), path)
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        return module.run_linear
+        return getattr(module, func.__name__)
     except (ImportError, OSError, AttributeError) as error:
         print(f"fem-impact: the compiled core {path} could not be loaded ({error}); it is "
               "removed and built again", file=sys.stderr, flush=True)
@@ -94,52 +138,54 @@ def load(folder: Path):
         return None
 
 
-def build(args, folder: Path):
-    """Build the module for the types of `args` (`linear.run_linear`'s arguments) into
-    `folder` and return its `run_linear`; None where it cannot be built here (the reason
-    on stderr and in `FAILED`). Ctrl-C takes effect when the build ends."""
+def build(func, args, folder: Path, types: tuple):
+    """Build `func`'s module for the types of `args` (`types`: their `argument_types`) into
+    `folder` and return the function it exports; None where it cannot be built here (the
+    reason on stderr and in NAME.failed). Ctrl-C takes effect when the build ends."""
     from fem_impact.solvers.kernel.interrupts import deferred_interrupt
     folder = Path(folder)
     with deferred_interrupt():
         try:
             folder.mkdir(parents=True, exist_ok=True)
-            _compile_into(args, folder)
+            _compile_into(func, args, module_path(folder, func, types))
             reason = None
         except Exception as error:  # noqa: BLE001 - any failure of the build hands the core to numba's dispatcher
             reason = _one_line(error)
     if reason is not None:
-        _note_failure(folder, reason)
+        _note_failure(folder, func, reason)
         return None
-    return load(folder)
+    return load(folder, func, types)
 
 
-def _compile_into(args, folder: Path) -> None:
-    """numba.pycc's build of the module, in a folder of its own, then renamed into place
-    (never over anything but a regular file: a half-built module is never loaded)."""
+def _compile_into(func, args, target: Path) -> None:
+    """numba.pycc's build of the module into `target`, in a folder of its own beside it,
+    then renamed into place (never over anything but a regular file: a half-built module
+    is never loaded)."""
     import numba
     from numba.core import typing
     from numba.core.errors import NumbaPendingDeprecationWarning
 
     from fem_impact.solvers.kernel import jit
-    from fem_impact.solvers.kernel.linear import run_linear
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)   # pycc's notice
         from numba.pycc import CC
-    target = module_path(folder)
     if os.path.lexists(target) and (target.is_symlink() or not target.is_file()):
         raise FileExistsError(f"{target} is not a regular file")
     jit.defer_blas_probe()
     jit._register_jitable()
-    work = Path(tempfile.mkdtemp(prefix=".build-", dir=folder))
+    work = Path(tempfile.mkdtemp(prefix=".build-", dir=target.parent))
     try:
-        cc = CC(MODULE)
+        name = module_name(func)
+        cc = CC(name)
         cc.output_dir, cc.verbose, cc.target_cpu = str(work), False, "host"
         if os.name == "posix":      # numba's C runtime beside the kernel: no debug info, -O2
             cc._extra_cflags = {os.name: ["-g0", "-O2"]}     # (0.6 of its 2 s of gcc)
-        cc.export("run_linear", typing.signature(None, *(numba.typeof(a) for a in args)))(run_linear)
-        with jit.optimised_once(MODULE), _temporary_files_in(work):
+        cc.export(func.__name__, typing.signature(None, *(numba.typeof(a) for a in args)))(func)
+        # an entry's LLVM pipeline as its cached dispatcher's (`jit.ENTRY_LLVM`); a piece's, numba's own
+        pipeline = jit.optimised_once(name) if name in jit.ENTRY_LLVM else contextlib.nullcontext()
+        with pipeline, _temporary_files_in(work):
             cc.compile()
-        built = next(work.glob(MODULE + "*"))
+        built = next(work.glob(name + "*"))
         os.replace(built, target)
     finally:
         shutil.rmtree(work, ignore_errors=True)
@@ -163,11 +209,11 @@ def _one_line(error) -> str:
     return f"{type(error).__name__}: {lines[0].split('. ')[0] if lines else ''}"
 
 
-def _note_failure(folder: Path, reason: str) -> None:
-    print(f"fem-impact: the compiled core could not be built as an extension module here "
-          f"({reason}); numba's cached dispatcher runs it instead (a fresh process then loads "
-          f"numba, about 0.5 s of CPU). `fem-impact compile` tries again.", file=sys.stderr, flush=True)
+def _note_failure(folder: Path, func, reason: str) -> None:
+    print(f"fem-impact: the kernel's {func.__name__} could not be built as an extension module "
+          f"here ({reason}); numba's cached dispatcher runs it instead (a fresh process then "
+          f"loads numba, about 0.5 s of CPU). `fem-impact compile` tries again.", file=sys.stderr, flush=True)
     try:
-        (folder / FAILED).write_text(reason + "\n", encoding="utf-8")
+        (folder / (module_name(func) + ".failed")).write_text(reason + "\n", encoding="utf-8")
     except OSError:
         pass

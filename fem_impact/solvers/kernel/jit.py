@@ -70,10 +70,11 @@ COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 # loop, ten times larger, gains nothing from either for 6 s more
 LLVM_INLINE_THRESHOLD = 225
 ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False),
-              "fem_impact_linear_core": (3000, True)}        # the linear core built ahead (`aot`)
+              "fem_impact_run_linear": (3000, True)}         # the linear core built ahead (`aot`)
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
+_ANNOUNCED = set()
 
 
 @functools.lru_cache(maxsize=1)
@@ -128,19 +129,22 @@ def compiled_entry(kind: str = "linear"):
     if kind in _COMPILED:
         return _COMPILED[kind]
     if kind == "linear" and ahead_of_time():
-        from fem_impact.solvers.kernel import aot
-        _COMPILED[kind] = aot.load(cache_dir()) or _Announced(None, kind)
+        module, name = ENTRIES[kind]
+        _COMPILED[kind] = _BuiltAhead(getattr(importlib.import_module(module), name), kind)
         return _COMPILED[kind]
     func = _dispatched(kind)
     _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
     return _COMPILED[kind]
 
 
-def ahead_of_time() -> bool:
-    """Whether the linear core is the extension module built ahead of time (`aot`): unless
-    FEM_IMPACT_AOT=0 is set or building it failed here; numba's cached dispatcher otherwise."""
+def ahead_of_time(func=None) -> bool:
+    """Whether `func` (default: the linear core) runs as extension modules built ahead of
+    time (`aot`): unless FEM_IMPACT_AOT=0 is set or building its module failed here;
+    numba's cached dispatcher otherwise."""
     from fem_impact.solvers.kernel import aot
-    return os.environ.get("FEM_IMPACT_AOT") != "0" and not aot.failed(cache_dir())
+    if func is None:
+        from fem_impact.solvers.kernel.linear import run_linear as func
+    return os.environ.get("FEM_IMPACT_AOT") != "0" and not aot.failed(cache_dir(), func)
 
 
 def _dispatched(kind):
@@ -152,10 +156,50 @@ def _dispatched(kind):
     return _dispatcher(getattr(importlib.import_module(module), name))
 
 
+def _announce(kind):
+    """One line on stderr, once a process, before an entry's compile: what, why, how long."""
+    if kind not in _ANNOUNCED:
+        _ANNOUNCED.add(kind)
+        print(f"fem-impact: compiling the modal kernel's {kind} core with numba, once for this "
+              f"version (about {COMPILE_SECONDS[kind]} s of CPU; later runs load it from "
+              f"{cache_dir()})", file=sys.stderr, flush=True)
+
+
+class _BuiltAhead:
+    """`func` (an entry of kind `kind`, or a piece: None) as the modules built ahead of time
+    (`aot`), one for each set of argument types its calls bring (`aot.argument_types`:
+    pycc's wrapper reads arguments as its signature's types without checking them); a
+    set's first call loads its module, or builds it (an entry's build announced), or where
+    that fails runs numba's dispatcher."""
+
+    def __init__(self, func, kind=None):
+        self.func, self.kind, self.functions = func, kind, {}
+
+    def __call__(self, *args):
+        from fem_impact.solvers.kernel import aot
+        types = aot.argument_types(args)
+        compiled = self.functions.get(types)
+        if compiled is None:
+            folder = cache_dir()
+            compiled = aot.load(folder, self.func, types)
+            if compiled is None and not aot.failed(folder, self.func):
+                if self.kind:
+                    _announce(self.kind)
+                compiled = aot.build(self.func, args, folder, types)
+            if compiled is None:
+                compiled = self._dispatcher()
+            self.functions[types] = compiled
+        return call(compiled, *args)
+
+    def _dispatcher(self):
+        if self.kind is None:
+            return _piece_dispatcher(self.func)
+        dispatcher = _dispatched(self.kind)
+        return dispatcher if cache_is_warm(self.kind) else _Announced(dispatcher, self.kind)
+
+
 class _Announced:
-    """A compiled entry whose first call compiles: says so on stderr (what, why, how long).
-    With no `func`, the linear core built ahead of time (`aot`), or numba's dispatcher of
-    it where that build fails."""
+    """A compiled entry whose first call compiles: says so on stderr (what, why, how long)."""
 
     def __init__(self, func, kind):
         self.func, self.kind, self.done = func, kind, False
@@ -163,12 +207,7 @@ class _Announced:
     def __call__(self, *args):
         if self.done:
             return self.func(*args)
-        print(f"fem-impact: compiling the modal kernel's {self.kind} core with numba, once for this "
-              f"version (about {COMPILE_SECONDS[self.kind]} s of CPU; later runs load it from "
-              f"{cache_dir()})", file=sys.stderr, flush=True)
-        if self.func is None:
-            from fem_impact.solvers.kernel import aot
-            self.func = aot.build(args, cache_dir()) or _dispatched(self.kind)
+        _announce(self.kind)
         with optimised_once(ENTRIES[self.kind][1]):
             out = call(self.func, *args)
         if self.kind == "nonlinear":
@@ -254,11 +293,17 @@ def compiled_function(func):
         return func
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
-        defer_blas_probe()
-        _register_jitable()
-        _install_locator()
-        _COMPILED[key] = _dispatcher(func)
+        built_ahead = key in PIECES and ahead_of_time(func)
+        _COMPILED[key] = _BuiltAhead(func) if built_ahead else _piece_dispatcher(func)
     return _COMPILED[key]
+
+
+def _piece_dispatcher(func):
+    """numba's cached dispatcher of a kernel function called from Python."""
+    defer_blas_probe()
+    _register_jitable()
+    _install_locator()
+    return _dispatcher(func)
 
 
 def _dispatcher(func):
@@ -307,7 +352,7 @@ def call(entry, *args):
     types: `linear_arguments`, `driver.nonlinear_arguments`), so it goes straight in: a
     clamped frame calls it once a split (every one or two steps)."""
     if getattr(entry, "overloads", None) or not (isinstance(entry, _Announced) or hasattr(entry, "py_func")):
-        return entry(*args)     # compiled, or the core built ahead (an `_Announced` entry compiles first)
+        return entry(*args)     # compiled, or built ahead (an `_Announced` entry compiles first)
     import warnings
     from numba.core.errors import NumbaPerformanceWarning
     with warnings.catch_warnings():
@@ -376,8 +421,13 @@ def _index_glob(module, name):
 
 def piece_is_warm(module: str, name: str) -> bool:
     """True when this version's compiled piece `name` of `module` (`PIECES`) is in the disk
-    cache; a piece compiles on its first call otherwise (a few seconds)."""
+    cache (built ahead, or numba's); a piece compiles on its first call otherwise (a few
+    seconds)."""
+    from fem_impact.solvers.kernel import aot
     folder = cache_dir()
+    func = getattr(importlib.import_module(module), name)
+    if ahead_of_time(func):
+        return aot.any_built(folder, func)
     return folder.is_dir() and any(folder.glob(_index_glob(module, name)))
 
 
@@ -390,7 +440,8 @@ def cache_is_warm(kind: str = "linear") -> bool:
         return True
     if kind == "linear" and ahead_of_time():
         from fem_impact.solvers.kernel import aot
-        if aot.module_path(folder).is_file():
+        from fem_impact.solvers.kernel.linear import run_linear
+        if aot.any_built(folder, run_linear):
             _WARM.add((kind, folder))
             return True
         return False

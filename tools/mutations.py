@@ -221,6 +221,12 @@ MUTATIONS = (
              "an interrupt during a compile raised inside llvmlite's ctypes callbacks, where it is "
              "lost or leaves a half-built library",
              ("tests/unit/test_interrupts.py",)),
+    Mutation("built ahead: a module for any dtype", "fem_impact/solvers/kernel/aot.py",
+             "return (a.dtype.str, a.ndim, layout, flags.writeable, flags.aligned)",
+             "return (a.ndim, layout, flags.writeable, flags.aligned)",
+             "modules keyed by argument types that omit an array's dtype: pycc's wrapper would "
+             "read an int64 array as the float64 one it was built for",
+             ("tests/unit/test_aot.py",)),
     Mutation("core built ahead: a damaged module kept", "fem_impact/solvers/kernel/aot.py",
              "        if path.is_file() and not path.is_symlink():\n            path.unlink()",
              "        if False:\n            path.unlink()",

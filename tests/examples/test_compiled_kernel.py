@@ -32,7 +32,7 @@ CASES = [("axial-free", []), ("axial-free", FEW + ["bodies.rod.modes.damping_rat
 CHILD = """
 import ctypes, gc, json, sys
 import fem_impact
-from fem_impact.solvers.kernel import jit
+from fem_impact.solvers.kernel import driver, jit, linear as linear_core
 from numba.core.runtime import _nrt_python, rtsys
 _nrt_python.memsys_enable_stats()
 
@@ -57,11 +57,11 @@ def heap_in_use():
 def unreleased(run, linear):
     # numba's arrays allocated by more compiled runs and not released once they are
     # dropped: the entries' plain reference counts (solvers/kernel/refcounts.py) must
-    # release every array, as numba's atomic ones do. The linear core built ahead of time
+    # release every array, as numba's atomic ones do. An entry built ahead of time
     # (solvers/kernel/aot.py) has numba's runtime compiled into it, whose counts this
     # process cannot read: there the heap in use after 200 more runs is compared (with the
     # plain decref made never to release, 0.42 MB a run at 30 modes; released, 0-1 bytes)
-    if linear and jit.ahead_of_time():
+    if jit.ahead_of_time(linear_core.run_linear if linear else driver.run_kernel):
         for _ in range(20):
             run()
         gc.collect()
@@ -158,11 +158,10 @@ def test_compiled_nonlinear_loop_matches_the_interpreted_one():
 
 
 LOAD_ONLY = """
-import sys, time
+import sys
 import fem_impact
-start = time.process_time()
-result = fem_impact.simulate('axial-free')
-print(result.trajectory.compiled, "numba" in sys.modules, time.process_time() - start)
+result = fem_impact.simulate(sys.argv[1])
+print(result.trajectory.compiled, "numba" in sys.modules)
 """
 
 
@@ -170,11 +169,13 @@ print(result.trajectory.compiled, "numba" in sys.modules, time.process_time() - 
 @pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
 @pytest.mark.skipif(os.environ.get("FEM_IMPACT_AOT") == "0" or not jit.ahead_of_time(),
                     reason="the linear core is numba's dispatcher here (FEM_IMPACT_AOT=0, or its build failed)")
-def test_a_warm_linear_run_is_compiled_without_loading_numba():
-    """The linear core built ahead of time is an extension module: a fresh process runs it
-    compiled and never imports numba (its start-up was nine tenths of a warm load)."""
-    done = subprocess.run([sys.executable, "-c", LOAD_ONLY], capture_output=True, text=True,
-                          timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
-    assert done.returncode == 0, done.stderr[-2000:]
-    compiled, numba_loaded, _ = done.stdout.split()
-    assert compiled == "True" and numba_loaded == "False", done.stdout
+def test_a_warm_run_is_compiled_without_loading_numba():
+    """The entries built ahead of time are extension modules: a fresh process runs a linear
+    scene compiled and never imports numba (its start-up was nine tenths of a warm load);
+    so does a nonlinear one once its loop is built (CI builds it in the test above)."""
+    scenes = ["axial-free"] + (["transverse-free"] if jit.cache_is_warm("nonlinear") else [])
+    for scene in scenes:
+        done = subprocess.run([sys.executable, "-c", LOAD_ONLY, scene], capture_output=True, text=True,
+                              timeout=COMPILE_TIMEOUT, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+        assert done.returncode == 0, done.stderr[-2000:]
+        assert done.stdout.split() == ["True", "False"], (scene, done.stdout)

@@ -152,3 +152,24 @@ def test_each_set_of_argument_types_runs_its_own_module(tmp_path, monkeypatch):
     assert jit.call(entry, np.ones(3), 2.0) == ("module", 1)             # the same types: loaded once
     assert jit.call(entry, np.zeros(3, dtype=np.int64), 1.0) == ("module", 2)
     assert loads == [TYPES, aot.argument_types((np.zeros(3, dtype=np.int64), 1.0))]
+
+
+def test_the_nonlinear_loop_built_ahead_builds_its_state_loops_after_it(tmp_path, monkeypatch):
+    """Right after the nonlinear loop's build, the results' loops over the states are built
+    too (`jit._compile_state_loops`), as numba's dispatcher of the loop does; a load alone
+    builds nothing."""
+    from fem_impact.solvers.kernel import driver
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    monkeypatch.setattr(jit, "_COMPILED", {})
+    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    after = []
+    monkeypatch.setattr(jit, "_compile_state_loops", lambda args: after.append(args))
+    monkeypatch.setattr(aot, "load", lambda folder, func, types: None)
+    monkeypatch.setattr(aot, "build", lambda func, args, folder, types: (lambda *a: (func.__name__, a)))
+    entry = jit.compiled_entry("nonlinear")
+    assert entry.func is driver.run_kernel
+    assert jit.call(entry, 1.0) == ("run_kernel", (1.0,)) and after == [(1.0,)]
+    assert jit.call(entry, 2.0) == ("run_kernel", (2.0,)) and after == [(1.0,)]    # built once
+    assert "nonlinear core" in sys.stderr.getvalue()

@@ -62,6 +62,12 @@ def test_the_core_built_ahead_is_warm_once_its_module_is_there(tmp_path, monkeyp
     assert jit.cache_is_warm("linear")
     (folder / "fem_impact_run_linear.failed").write_text("no compiler")
     assert not jit.ahead_of_time()                       # numba's dispatcher from now on
+    assert jit.ahead_of_time(driver.run_kernel) and not jit.cache_is_warm("nonlinear")
+    kinds = [driver.run_kernel] + [getattr(importlib.import_module(m), f) for m, f in jit.STATE_LOOPS]
+    for i, func in enumerate(kinds):
+        assert not jit.cache_is_warm("nonlinear")        # the loop and both state loops, or cold
+        aot.module_path(folder, func, ("x",)).write_bytes(b"")
+    assert jit.cache_is_warm("nonlinear")
 
 
 @pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")

@@ -81,12 +81,27 @@ def _argument_type(a):
         layout = "C" if flags.c_contiguous else "F" if flags.f_contiguous else "A"
         return (a.dtype.str, a.ndim, layout, flags.writeable, flags.aligned)
     if isinstance(a, tuple):
-        return (type(a).__name__,) + tuple(_argument_type(v) for v in a)
+        return _tuple_type(a)
     if isinstance(a, np.generic):
         return a.dtype.str
     return _PYTHON_SCALARS.get(type(a), type(a).__name__)
 
 
+def _tuple_type(a):
+    """A tuple's type, read once per tuple object: the kernel's tuples (the Layout, 42
+    fields, passed at every split of a clamped frame) are never changed, and reading its
+    fields took 24 µs of a call."""
+    seen = _TUPLES.get(id(a))
+    if seen is not None and seen[0] is a:
+        return seen[1]
+    if len(_TUPLES) >= 64:
+        _TUPLES.clear()
+    kind = (type(a).__name__,) + tuple(_argument_type(v) for v in a)
+    _TUPLES[id(a)] = (a, kind)       # the tuple held, so its id is not another's
+    return kind
+
+
+_TUPLES = {}
 # numba reads a Python scalar as these (so 0.5 and np.float64(0.5) are one type)
 _PYTHON_SCALARS = {bool: "|b1", int: "<i8", float: "<f8", complex: "<c16"}
 

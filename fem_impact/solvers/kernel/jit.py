@@ -5,9 +5,7 @@ from them (`register_jitable`: callable from compiled code, unchanged from Pytho
 cached on disk so that later processes load it instead of compiling (docs/kernel.md §6):
 
 * "linear": `linear.run_linear`, the whole run of a linear scene (the compiled core):
-  numba-shaped scalar loops, so it compiles in seconds; built ahead of time into an
-  extension module (`aot`), it loads in a hundredth of a second without numba (numba's
-  cached dispatcher where that build fails, or with FEM_IMPACT_AOT=0);
+  numba-shaped scalar loops, so it compiles in seconds;
 * "nonlinear": `driver.run_kernel`, the time loop of scenes with turning bodies: plain
   arrays in and work arrays allocated once per run like the core, but it calls the scene's
   equations (`fem_impact.model.motion`, numpy-shaped: SciPy's right-hand side runs them
@@ -16,6 +14,11 @@ cached on disk so that later processes load it instead of compiling (docs/kernel
   compiles, LLVM optimises its code once, in the entry (`optimised_once`). Right after
   it, the results' loops over a run's states (`STATE_LOOPS`: energy totals and momenta
   on the Layout) compile too, and the cache holds the three together.
+
+Each compiled function a run calls from Python (the two entries, `PIECES`, `STATE_LOOPS`)
+is built ahead of time into extension modules (`aot`, one per set of argument types),
+which load in a hundredth of a second without importing numba; numba's cached dispatcher
+runs it where that build fails, or with FEM_IMPACT_AOT=0.
 
 `use_compiled` decides per run: `solver.jit = true | false` forces either (true needs
 numba); "auto" (default) runs a linear scene compiled wherever numba is installed,
@@ -70,7 +73,8 @@ COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
 # loop, ten times larger, gains nothing from either for 6 s more
 LLVM_INLINE_THRESHOLD = 225
 ENTRY_LLVM = {"run_linear": (3000, True), "run_kernel": (LLVM_INLINE_THRESHOLD, False),
-              "fem_impact_run_linear": (3000, True)}         # the linear core built ahead (`aot`)
+              "fem_impact_run_linear": (3000, True),         # the entries built ahead (`aot`)
+              "fem_impact_run_kernel": (LLVM_INLINE_THRESHOLD, False)}
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
@@ -128,9 +132,10 @@ def compiled_entry(kind: str = "linear"):
     cache on its first call in the process; a cold cache is announced on stderr."""
     if kind in _COMPILED:
         return _COMPILED[kind]
-    if kind == "linear" and ahead_of_time():
-        module, name = ENTRIES[kind]
-        _COMPILED[kind] = _BuiltAhead(getattr(importlib.import_module(module), name), kind)
+    module, name = ENTRIES[kind]
+    entry = getattr(importlib.import_module(module), name)
+    if ahead_of_time(entry):
+        _COMPILED[kind] = _BuiltAhead(entry, kind)
         return _COMPILED[kind]
     func = _dispatched(kind)
     _COMPILED[kind] = _Announced(func, kind) if not cache_is_warm(kind) else func
@@ -186,6 +191,11 @@ class _BuiltAhead:
                 if self.kind:
                     _announce(self.kind)
                 compiled = aot.build(self.func, args, folder, types)
+                if compiled is not None and self.kind == "nonlinear":
+                    self.functions[types] = compiled
+                    out = compiled(*args)
+                    _compile_state_loops(args)
+                    return out
             if compiled is None:
                 compiled = self._dispatcher()
             self.functions[types] = compiled
@@ -293,7 +303,7 @@ def compiled_function(func):
         return func
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
-        built_ahead = key in PIECES and ahead_of_time(func)
+        built_ahead = (key in PIECES or key in STATE_LOOPS) and ahead_of_time(func)
         _COMPILED[key] = _BuiltAhead(func) if built_ahead else _piece_dispatcher(func)
     return _COMPILED[key]
 
@@ -438,10 +448,12 @@ def cache_is_warm(kind: str = "linear") -> bool:
     folder = cache_dir()
     if (kind, folder) in _WARM:
         return True
-    if kind == "linear" and ahead_of_time():
+    entry = getattr(importlib.import_module(ENTRIES[kind][0]), ENTRIES[kind][1])
+    if ahead_of_time(entry):
         from fem_impact.solvers.kernel import aot
-        from fem_impact.solvers.kernel.linear import run_linear
-        if aot.any_built(folder, run_linear):
+        needed = [entry] + ([getattr(importlib.import_module(m), f) for m, f in STATE_LOOPS]
+                            if kind == "nonlinear" else [])
+        if all(aot.any_built(folder, func) for func in needed):
             _WARM.add((kind, folder))
             return True
         return False

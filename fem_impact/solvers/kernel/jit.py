@@ -184,22 +184,30 @@ class _BuiltAhead:
         from fem_impact.solvers.kernel import aot
         types = aot.argument_types(args)
         compiled = self.functions.get(types)
-        if compiled is None:
-            folder = cache_dir()
-            compiled = aot.load(folder, self.func, types)
-            if compiled is None and not aot.failed(folder, self.func):
-                if self.kind:
-                    _announce(self.kind)
-                compiled = aot.build(self.func, args, folder, types)
-                if compiled is not None and self.kind == "nonlinear":
-                    self.functions[types] = compiled
-                    out = compiled(*args)
-                    _compile_state_loops(args)
-                    return out
-            if compiled is None:
-                compiled = self._dispatcher()
-            self.functions[types] = compiled
-        return call(compiled, *args)
+        if compiled is not None:
+            return call(compiled, *args)
+        compiled, built = self._load_or_build(types, args)
+        self.functions[types] = compiled
+        out = call(compiled, *args)
+        if built and self.kind == "nonlinear":
+            _compile_state_loops(args)      # as numba's dispatcher of the loop does (`_Announced`)
+        return out
+
+    def _load_or_build(self, types, args):
+        """(the function for `types`: loaded, built now, or numba's dispatcher; whether it
+        was built now)."""
+        from fem_impact.solvers.kernel import aot
+        folder = cache_dir()
+        compiled = aot.load(folder, self.func, types)
+        if compiled is not None:
+            return compiled, False
+        if not aot.failed(folder, self.func):
+            if self.kind:
+                _announce(self.kind)
+            compiled = aot.build(self.func, args, folder, types)
+            if compiled is not None:
+                return compiled, True
+        return self._dispatcher(), False
 
     def _dispatcher(self):
         if self.kind is None:

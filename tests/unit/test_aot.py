@@ -173,3 +173,14 @@ def test_the_nonlinear_loop_built_ahead_builds_its_state_loops_after_it(tmp_path
     assert jit.call(entry, 1.0) == ("run_kernel", (1.0,)) and after == [(1.0,)]
     assert jit.call(entry, 2.0) == ("run_kernel", (2.0,)) and after == [(1.0,)]    # built once
     assert "nonlinear core" in sys.stderr.getvalue()
+
+
+def test_a_tuple_is_read_once_and_few_are_held(monkeypatch):
+    monkeypatch.setattr(aot, "_TUPLES", {})
+    first = (np.zeros(3), 1.0)
+    assert aot.argument_types((first,)) == aot.argument_types(((np.ones(3), 2.0),))
+    first[0].flags.writeable = False        # never done to the kernel's tuples: read once
+    assert aot.argument_types((first,)) == aot.argument_types(((np.ones(3), 2.0),))
+    for _ in range(3 * aot.TUPLES_KEPT):
+        aot.argument_types(((np.zeros(2), 1),))
+    assert len(aot._TUPLES) <= aot.TUPLES_KEPT

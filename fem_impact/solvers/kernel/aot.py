@@ -7,18 +7,19 @@ warm load, nine tenths of it numba's and the same for one entry or several (docs
 `numba.pycc` into an extension module in the kernel's cache folder (`jit.cache_dir()`),
 through the same LLVM pipeline as the cached entry (`jit.optimised_once`: its reference
 counts plain, `refcounts`), for this host's CPU; later processes import that module like
-any other, and numba is not imported by a linear run at all. The pieces the nonlinear loop
-calls from Python when it runs interpreted (`jit.PIECES`: the per-length basis, a clamped
-frame's split modes) are built so too, a module each, so that an interpreted nonlinear
-run does not import numba either.
+any other, and numba is not imported by a linear run at all. So are, a module each, the
+nonlinear loop (`driver.run_kernel`, with `jit.optimised_once` too) and the results'
+loops over its states (`jit.STATE_LOOPS`), and the pieces the loop calls from Python when
+it runs interpreted (`jit.PIECES`: the per-length basis, a clamped frame's split modes),
+so that no run, compiled or interpreted, imports numba once they are built.
 
 The module's name says which CPU it was built for (`host_cpu`), so a cache folder shared
 by machines of different CPUs (a home directory on a cluster) never runs code built for
 another's instructions, and for which argument types (`argument_types`): pycc's wrapper
 does not check them (an int64 array is read as float64, a 2-D one as 1-D, a float
 truncated to an int), so a call whose types differ gets a module of its own, as numba's
-dispatcher compiles a signature of its own. Building needs a C compiler and setuptools (numba.pycc compiles its
-runtime's C sources beside the kernel). Where it fails (no compiler, a numba without
+dispatcher compiles a signature of its own. Building needs a C compiler and setuptools
+(numba.pycc compiles its runtime's C sources beside the kernel). Where it fails (no compiler, a numba without
 `pycc`), `build` says why in one line on stderr and leaves a note (`NAME.failed`) so that
 the process and later ones use numba's cached dispatcher instead, as before;
 `fem-impact compile` tries again. A module that cannot be imported (damaged, or built by
@@ -94,7 +95,7 @@ def _tuple_type(a):
     seen = _TUPLES.get(id(a))
     if seen is not None and seen[0] is a:
         return seen[1]
-    if len(_TUPLES) >= 64:
+    if len(_TUPLES) >= TUPLES_KEPT:
         _TUPLES.clear()
     kind = (type(a).__name__,) + tuple(_argument_type(v) for v in a)
     _TUPLES[id(a)] = (a, kind)       # the tuple held, so its id is not another's
@@ -102,6 +103,7 @@ def _tuple_type(a):
 
 
 _TUPLES = {}
+TUPLES_KEPT = 4     # the tuples held (a Layout holds its arrays: 8 MB of gyroscopic terms at 1000 modes)
 # numba reads a Python scalar as these (so 0.5 and np.float64(0.5) are one type)
 _PYTHON_SCALARS = {bool: "|b1", int: "<i8", float: "<f8", complex: "<c16"}
 
@@ -146,7 +148,7 @@ def load(folder: Path, func, types: tuple):
         spec.loader.exec_module(module)
         return getattr(module, func.__name__)
     except (ImportError, OSError, AttributeError) as error:
-        print(f"fem-impact: the compiled core {path} could not be loaded ({error}); it is "
+        print(f"fem-impact: the compiled module {path} could not be loaded ({error}); it is "
               "removed and built again", file=sys.stderr, flush=True)
         if path.is_file() and not path.is_symlink():
             path.unlink()

@@ -122,8 +122,9 @@ def compile_command(args) -> int:
             kind == "nonlinear" and not jit.piece_is_warm(*jit.CLAMPED_MODES))
         start = time.process_time()
         warm_up(nonlinear=kind == "nonlinear")
+        spent = time.process_time() - start
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
-              f"{time.process_time() - start:.1f} s CPU ({jit.cache_dir()})")
+              f"{spent:.{1 if spent >= 1 else 3}f} s CPU ({jit.cache_dir()})")
     return 0
 
 

@@ -192,7 +192,7 @@ MUTATIONS = (
              "a clamped frame of many coordinates splits with BLAS's threads spinning (about 9× "
              "the wall time at 80 modes)",
              ("tests/unit/test_blas_threads.py",)),
-    Mutation("numba's BLAS probe not deferred", "fem_impact/solvers/kernel/jit.py",
+    Mutation("numba's BLAS probe not deferred", "fem_impact/solvers/kernel/compiling.py",
              "    linalg.ensure_blas = lambda: None\n", "    pass\n",
              "every process that loads a compiled entry imports scipy.linalg (about 0.16 s of CPU)",
              ("tests/unit/test_jit.py",)),

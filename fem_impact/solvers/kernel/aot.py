@@ -5,10 +5,10 @@ import, its CPU target's registries and the cache's LLVM bitcode, 0.38–0.57 s 
 warm load, nine tenths of it numba's and the same for one entry or several (docs/kernel.md
 §6). So the linear core (`linear.run_linear`, the same source) is compiled once by
 `numba.pycc` into an extension module in the kernel's cache folder (`jit.cache_dir()`),
-through the same LLVM pipeline as the cached entry (`jit.optimised_once`: its reference
+through the same LLVM pipeline as the cached entry (`compiling.optimised_once`: its reference
 counts plain, `refcounts`), for this host's CPU; later processes import that module like
 any other, and numba is not imported by a linear run at all. So are, a module each, the
-nonlinear loop (`driver.run_kernel`, with `jit.optimised_once` too) and the results'
+nonlinear loop (`driver.run_kernel`, with `compiling.optimised_once` too) and the results'
 loops over its states (`jit.STATE_LOOPS`), and the pieces the loop calls from Python when
 it runs interpreted (`jit.PIECES`: the per-length basis, a clamped frame's split modes),
 so that no run, compiled or interpreted, imports numba once they are built.
@@ -182,13 +182,13 @@ def _compile_into(func, args, target: Path) -> None:
     from numba.core import typing
     from numba.core.errors import NumbaPendingDeprecationWarning
 
-    from fem_impact.solvers.kernel import jit
+    from fem_impact.solvers.kernel import compiling, jit
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)   # pycc's notice
         from numba.pycc import CC
     if os.path.lexists(target) and (target.is_symlink() or not target.is_file()):
         raise FileExistsError(f"{target} is not a regular file")
-    jit.defer_blas_probe()
+    compiling.defer_blas_probe()
     jit._register_jitable()
     work = Path(tempfile.mkdtemp(prefix=".build-", dir=target.parent))
     try:
@@ -198,8 +198,8 @@ def _compile_into(func, args, target: Path) -> None:
         if os.name == "posix":      # numba's C runtime beside the kernel: no debug info, -O2
             cc._extra_cflags = {os.name: ["-g0", "-O2"]}     # (0.6 of its 2 s of gcc)
         cc.export(func.__name__, typing.signature(None, *(numba.typeof(a) for a in args)))(func)
-        # an entry's LLVM pipeline as its cached dispatcher's (`jit.ENTRY_LLVM`); a piece's, numba's own
-        pipeline = jit.optimised_once(name) if name in jit.ENTRY_LLVM else contextlib.nullcontext()
+        # an entry's LLVM pipeline as its cached dispatcher's (`compiling.ENTRY_LLVM`); a piece's, numba's own
+        pipeline = compiling.optimised_once(name) if name in compiling.ENTRY_LLVM else contextlib.nullcontext()
         with pipeline, _temporary_files_in(work):
             cc.compile()
         built = next(work.glob(name + "*"))

@@ -104,7 +104,7 @@ def process_costs(args, repeats) -> dict:
             "from fem_impact.solvers.kernel import jit; "
             "fem_impact.simulate(fem_impact.load_scene('axial-free', ['bodies.rod.modes.count=2', "
             "'solver.jit=false'])); c = time.process_time(); aot = jit.ahead_of_time(); "
-            "exec('import numba') if not aot else None; i = time.process_time() - c; "
+            "__import__('numba') if not aot else None; i = time.process_time() - c; "
             "warm_up(); import sys; print(time.process_time() - c, i, float('numba' in sys.modules))"]
     whole = [sys.executable, "-m", "fem_impact", "run", "axial-free"] + (
         ["--set", "solver.jit=false"] if args.interpreted else [])

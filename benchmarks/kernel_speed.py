@@ -32,12 +32,14 @@ sys.path.insert(0, str(HERE))
 
 import axial_exudyn  # noqa: E402
 from axial_by_hand import axial_impact  # noqa: E402
+from result_path import stages  # noqa: E402
 
 import fem_impact  # noqa: E402
 from fem_impact.outputs.atomic import atomic_path, check_output_file  # noqa: E402
 from fem_impact.compare.convergence import cost  # noqa: E402
 from fem_impact.solvers.kernel import jit  # noqa: E402
 
+KERNEL_ALONE = "the kernel alone (inputs prepared)"
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
 TOLERANCE = 1e-6                        # |e − e_ref| the peers' best settings must meet
 RTOLS = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
@@ -194,6 +196,7 @@ def exudyn_candidates(e_ref, data, scene, attachment):
 def per_call(scene, args, data) -> dict:
     e_ref = reference(scene)
     calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
+    calls[KERNEL_ALONE] = kernel_alone(scene, args, calls["default simulate(scene)"]()[0])
     calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     if not scene.startswith("axial") and jit.numba_available() and not args.interpreted:
         # the nonlinear loop compiled (what "auto" runs after jit.enable() or once it is cached)
@@ -223,6 +226,14 @@ def per_call(scene, args, data) -> dict:
     if scene.startswith("axial"):
         print("(hand model: steps column is its right-hand-side evaluations)")
     return {"e_ref": e_ref, "candidates": rows}
+
+
+def kernel_alone(scene, args, e):
+    """The default call's kernel (`kernel.run`) alone, on inputs prepared once (the stage of
+    benchmarks/result_path.py): what the default call would cost with nothing around the
+    kernel, the floor of its per-call targets; (e, steps), e being the whole call's."""
+    kernel = stages(fem_impact.load_scene(scene, default_overrides(args)))[0]["kernel"]
+    return lambda: (e, kernel().steps)
 
 
 # --- scaling and accuracy ------------------------------------------------------------------
@@ -272,22 +283,29 @@ def targets(data) -> list:
     """Every target of issue 16 that this benchmark measures: (what, measured, limit, pass)."""
     out = []
 
-    def check(name, measured, limit, at_least):
+    def check(name, measured, limit, at_least, floor=None):
         ok = None if measured is None else (measured >= limit if at_least else measured <= limit)
         out.append({"target": name, "measured": measured, "limit": limit,
                     "at_least": at_least, "pass": ok})
+        if floor is not None:
+            out[-1]["kernel_alone"] = floor
 
-    def speedup(scene, prefix):
-        rows = data["per_call"].get(scene, {}).get("candidates", [])
-        row = next((r for r in rows if r["name"].startswith(prefix)), None)
-        return None if row is None else row["ratio_to_default"]
+    def speedups(scene, prefix):
+        """(peer / default, peer / the kernel alone), CPU."""
+        rows = {r["name"]: r for r in data["per_call"].get(scene, {}).get("candidates", [])}
+        row = next((r for name, r in rows.items() if name.startswith(prefix)), None)
+        if row is None:
+            return None, None
+        alone = rows.get(KERNEL_ALONE)
+        return row["ratio_to_default"], None if alone is None else row["cpu_s"] / alone["cpu_s"]
 
-    for scene in ("axial-free", "axial-rigid"):
-        check(f"{scene}: Exudyn best (build + solve) / default", speedup(scene, "Exudyn"), 3, True)
-        check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 100, True)
-        check(f"{scene}: hand-written model / default", speedup(scene, "hand"), 5, True)
-    for scene in ("transverse-free", "transverse-rigid"):
-        check(f"{scene}: DOP853 rtol 1e-9 / default", speedup(scene, "DOP853"), 30, True)
+    peers = [("Exudyn", "Exudyn best (build + solve)", 3), ("DOP853", "DOP853 rtol 1e-9", 100),
+             ("hand", "hand-written model", 5)]
+    per_call = [(scene, peer) for scene in ("axial-free", "axial-rigid") for peer in peers]
+    per_call += [(scene, ("DOP853", "DOP853 rtol 1e-9", 30)) for scene in ("transverse-free", "transverse-rigid")]
+    for scene, (prefix, peer, limit) in per_call:
+        ratio, floor = speedups(scene, prefix)
+        check(f"{scene}: {peer} / default", ratio, limit, True, floor)
     for scene, target_modes, _, limit in SCALING:
         row = data["scaling"].get(scene)
         measured = row["ratio"] if row and row["modes"][1] == target_modes else None
@@ -312,7 +330,8 @@ def print_targets(rows, header):
         verdict = "not measured" if r["pass"] is None else "PASS" if r["pass"] else "MISS"
         sign = ">=" if r["at_least"] else "<="
         shown = "-" if r["measured"] is None else f"{r['measured']:.3g}"
-        print(f"  {verdict:<12} {r['target']:<58} {shown:>8} (target {sign} {r['limit']:g})")
+        floor = f"; the kernel alone {r['kernel_alone']:.3g}" if r.get("kernel_alone") else ""
+        print(f"  {verdict:<12} {r['target']:<58} {shown:>8} (target {sign} {r['limit']:g}{floor})")
     print("  not measured here: the 10^5-point sweep and the full report "
           "(benchmarks/sweep_throughput.py, `report --jobs 2 --fresh`)")
 

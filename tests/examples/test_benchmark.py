@@ -37,6 +37,14 @@ def test_benchmark_quickest_run_reports_every_figure(tmp_path):
     assert all(t["pass"] in (True, False, None) for t in data["targets"])
     names = [c["name"] for c in data["per_call"]["axial-free"]["candidates"]]
     assert names[0] == "default simulate(scene)" and any(n.startswith("hand-written") for n in names)
+    # the floor of the per-call targets: the same kernel with nothing around it
+    default, alone = data["per_call"]["axial-free"]["candidates"][:2]
+    assert alone["name"].startswith("the kernel alone") and alone["steps"] == default["steps"]
+    floors = [t for t in data["targets"] if "kernel_alone" in t]
+    assert [t["target"] for t in floors] == [f"axial-free: {peer} / default" for peer in (
+        ["Exudyn best (build + solve)"] if "Exudyn" in " ".join(names) else []) + [
+        "DOP853 rtol 1e-9", "hand-written model"]]
+    assert all(t["kernel_alone"] > 0 for t in floors) and "the kernel alone" in text
     peers_within = [c for c in data["per_call"]["axial-free"]["candidates"] if c["name"] != "DOP853 rtol 1e-9"]
     assert all(c["error"] <= 1e-6 for c in peers_within)       # every peer at its best setting within 1e-6
     rows = data["accuracy"]["axial-free"]["rows"]

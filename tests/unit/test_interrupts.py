@@ -15,6 +15,15 @@ def _interrupt_me():
     os.kill(os.getpid(), signal.SIGINT)
 
 
+@pytest.fixture(autouse=True)
+def pythons_own_handler():
+    """Python's own SIGINT handler, as an interactive run has it: a suite started in the
+    background inherits SIGINT ignored, and deferred_interrupt leaves a caller's choice alone."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 @pytest.mark.timeout(30)
 def test_an_interrupt_inside_is_held_then_raised_and_the_handler_restored():
     done = []

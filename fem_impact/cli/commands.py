@@ -125,6 +125,7 @@ def compile_command(args) -> int:
         spent = time.process_time() - start
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
               f"{spent:.{1 if spent >= 1 else 3}f} s CPU ({jit.cache_dir()})")
+    jit.prune_stale_versions()                  # done at a cold compile too; here, warm or not
     return 0
 
 
@@ -212,7 +213,8 @@ def build_parser(plugins=True) -> argparse.ArgumentParser:
                         "to start a scene of one's own from (fem-impact scenes --show axial-free > mine.toml)")
     scenes.set_defaults(handler=scenes_command)
     compile_ = sub.add_parser("compile", help="compile the modal kernel now (once per version; "
-                              "later runs load it from the disk cache)")
+                              "later runs load it from the disk cache) and remove other versions' "
+                              "stale cache folders")
     compile_.add_argument("--nonlinear", action="store_true", help="also the time loop of scenes "
                           "with turning bodies (the pendulum and free-beam scenes)")
     compile_.set_defaults(handler=compile_command)

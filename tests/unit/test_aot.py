@@ -184,3 +184,29 @@ def test_a_tuple_is_read_once_and_few_are_held(monkeypatch):
     for _ in range(3 * aot.TUPLES_KEPT):
         aot.argument_types(((np.zeros(2), 1),))
     assert len(aot._TUPLES) <= aot.TUPLES_KEPT
+
+
+def test_a_piece_built_ahead_says_so_once_and_prunes_other_versions(tmp_path, monkeypatch):
+    """A piece called from Python (here `arrowhead.clamped_modes`) built for new argument
+    types: one line on stderr before the build, not again for its next types, and the
+    first compile of the process prunes other versions' stale folders (`cache_versions`)."""
+    from fem_impact.solvers.kernel import arrowhead
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    monkeypatch.setattr(jit, "_COMPILED", {})
+    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    stale = tmp_path / "fem-impact" / "numba" / ("e" * 16)
+    stale.mkdir(parents=True)
+    os.utime(stale, (0.0, 0.0))
+    for k in range(3):                                # the three kept: written just now
+        (stale.parent / f"{k:016x}").mkdir()
+    monkeypatch.setattr(aot, "load", lambda folder, func, types: None)
+    monkeypatch.setattr(aot, "build", lambda func, args, folder, types: (lambda *a: (func.__name__, a)))
+    piece = jit.compiled_function(arrowhead.clamped_modes)
+    assert piece(1.0) == ("clamped_modes", (1.0,))
+    assert piece(np.zeros(2))[0] == "clamped_modes"          # other types: built, not announced again
+    text = sys.stderr.getvalue()
+    assert text.count("compiling the modal kernel's piece arrowhead.clamped_modes") == 1
+    assert text.count("removed 1 cache folder of other kernel versions") == 1 and not stale.exists()

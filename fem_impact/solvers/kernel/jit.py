@@ -68,6 +68,9 @@ STATE_LOOPS = (("fem_impact.model.motion", "energy_rows"), ("fem_impact.model.mo
 # the linear core 16 s, the nonlinear loop 47-52 s, 97 s before its rework, docs/kernel.md
 # §6; rounded up to the minute that sweeps and the convergence study print)
 COMPILE_SECONDS = {"linear": 20, "nonlinear": 60}
+# and a piece (`PIECES`, `STATE_LOOPS`) built ahead alone: basis.fill_slot and
+# arrowhead.clamped_modes took 3.4 and 3.0 s of CPU plus gcc's (2026-12-25, fresh cache)
+PIECE_SECONDS = 5
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
@@ -156,11 +159,41 @@ def _dispatched(kind):
 
 def _announce(kind):
     """One line on stderr, once a process, before an entry's compile: what, why, how long."""
-    if kind not in _ANNOUNCED:
-        _ANNOUNCED.add(kind)
-        print(f"fem-impact: compiling the modal kernel's {kind} core with numba, once for this "
-              f"version (about {COMPILE_SECONDS[kind]} s of CPU; later runs load it from "
-              f"{cache_dir()})", file=sys.stderr, flush=True)
+    _announce_once(kind, f"{kind} core", COMPILE_SECONDS[kind], "version")
+
+
+def _announce_piece(func):
+    """The same before a piece is built (a run that calls it pauses for seconds otherwise)."""
+    name = f"{func.__module__.rsplit('.', 1)[-1]}.{func.__name__}"
+    _announce_once(name, f"piece {name}", PIECE_SECONDS, "version and these argument types")
+
+
+def _announce_once(key, what, seconds, scope):
+    if key not in _ANNOUNCED:
+        _ANNOUNCED.add(key)
+        print(f"fem-impact: compiling the modal kernel's {what} with numba, once for this {scope} "
+              f"(about {seconds} s of CPU; later runs load it from {cache_dir()})",
+              file=sys.stderr, flush=True)
+        _prune_once()
+
+
+def _prune_once():
+    """`prune_stale_versions` at a process's first compile into this version's folder."""
+    if "pruned" not in _ANNOUNCED:
+        _ANNOUNCED.add("pruned")
+        prune_stale_versions()
+
+
+def prune_stale_versions():
+    """Remove the cache folders of other kernel versions that have gone stale
+    (`cache_versions`), saying so in one line on stderr if there were any."""
+    from fem_impact.solvers.kernel.cache_versions import prune_other_versions
+    removed, freed = prune_other_versions(cache_dir())
+    if removed:
+        print(f"fem-impact: removed {len(removed)} cache folder{'s' if len(removed) > 1 else ''} of "
+              f"other kernel versions ({freed / 1e6:.1f} MB) from {cache_dir().parent}",
+              file=sys.stderr, flush=True)
+    return removed
 
 
 class _BuiltAhead:
@@ -195,8 +228,7 @@ class _BuiltAhead:
         if compiled is not None:
             return compiled, False
         if not aot.failed(folder, self.func):
-            if self.kind:
-                _announce(self.kind)
+            _announce(self.kind) if self.kind else _announce_piece(self.func)
             compiled = aot.build(self.func, args, folder, types)
             if compiled is not None:
                 return compiled, True

@@ -7,7 +7,9 @@ coordinates, a few hundred times. OpenBLAS threads a level-3 call above about 64
 multiply-adds, and on a machine of few cores its threads then spin, waking and sleeping
 at every call, more than they work: here the 80-mode clamped frame took 2.2 s of wall
 time and 4.4 s of CPU with numpy's default two threads, 0.25 s on one
-(`python benchmarks/blas_threads.py`). So such a run, of at least `PIN_SIZE` coordinates,
+(`python benchmarks/blas_threads.py`, before the splits' secular solve, `arrowhead`, took
+their eigen-solve from 64 coordinates on; since, the threads cost those runs nothing, and
+the pin serves the dense solve's cases and the step forms). So such a run, of at least `PIN_SIZE` coordinates,
 runs with BLAS on one thread (threadpoolctl, a core dependency), as do the rebuilds of its
 steps' forms when a state inside a step is read (`relinearised.StepForms`), so that they
 are the run's; the caller's threads are restored after each. Nothing else is pinned: a smaller run's calls stay below the

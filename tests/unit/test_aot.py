@@ -175,6 +175,27 @@ def test_the_nonlinear_loop_built_ahead_builds_its_state_loops_after_it(tmp_path
     assert "nonlinear core" in sys.stderr.getvalue()
 
 
+def test_the_state_loops_built_with_the_nonlinear_loop_are_not_announced_again(tmp_path, monkeypatch):
+    """The nonlinear loop's line covers its state loops (built right after it); alone, a
+    state loop's build has its own line."""
+    from fem_impact.model import motion
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
+    monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
+    monkeypatch.setattr(jit, "_COMPILED", {})
+    monkeypatch.setattr(aot, "load", lambda folder, func, types: None)
+    monkeypatch.setattr(aot, "build", lambda func, args, folder, types: (lambda *a: func.__name__))
+    for with_loop, lines in ((True, 1), (False, 2)):
+        monkeypatch.setattr(sys, "stderr", io.StringIO())
+        monkeypatch.setattr(jit, "_ANNOUNCED", set())
+        monkeypatch.setattr(jit, "_COMPILED", {})
+        if with_loop:
+            jit._announce("nonlinear")
+        assert jit.compiled_function(motion.energy_rows)(1.0) == "energy_rows"
+        assert jit.compiled_function(motion.momentum_rows)(1.0) == "momentum_rows"
+        assert sys.stderr.getvalue().count("fem-impact: compiling") == lines
+
+
 def test_a_tuple_is_read_once_and_few_are_held(monkeypatch):
     monkeypatch.setattr(aot, "_TUPLES", {})
     first = (np.zeros(3), 1.0)

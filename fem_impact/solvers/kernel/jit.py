@@ -158,14 +158,21 @@ def _dispatched(kind):
 
 
 def _announce(kind):
-    """One line on stderr, once a process, before an entry's compile: what, why, how long."""
+    """One line on stderr, once a process, before an entry's compile: what, why, how long
+    (the nonlinear loop's covers its state loops, compiled right after it)."""
+    if kind == "nonlinear":
+        _ANNOUNCED.update(_piece_name(*loop) for loop in STATE_LOOPS)
     _announce_once(kind, f"{kind} core", COMPILE_SECONDS[kind], "version")
 
 
 def _announce_piece(func):
     """The same before a piece is built (a run that calls it pauses for seconds otherwise)."""
-    name = f"{func.__module__.rsplit('.', 1)[-1]}.{func.__name__}"
+    name = _piece_name(func.__module__, func.__name__)
     _announce_once(name, f"piece {name}", PIECE_SECONDS, "version and these argument types")
+
+
+def _piece_name(module, name):
+    return f"{module.rsplit('.', 1)[-1]}.{name}"
 
 
 def _announce_once(key, what, seconds, scope):

@@ -231,3 +231,45 @@ def test_a_piece_built_ahead_says_so_once_and_prunes_other_versions(tmp_path, mo
     text = sys.stderr.getvalue()
     assert text.count("compiling the modal kernel's piece arrowhead.clamped_modes") == 1
     assert text.count("removed 1 cache folder of other kernel versions") == 1 and not stale.exists()
+
+
+def test_a_module_is_loaded_only_with_the_bytes_its_build_wrote(tmp_path, monkeypatch):
+    """A module's digest is written beside it by its build (`aot.intact`); a module whose
+    bytes differ, or without its digest, is removed with its digest, one line on stderr,
+    and never imported."""
+    stream = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", stream)
+    path = aot.module_path(tmp_path, CORE, TYPES)
+    path.write_bytes(b"\x7fELF" + bytes(range(256)) * 4)
+    assert not aot.intact(path)                                   # no digest
+    aot.digest_path(path).write_text(aot._digest(path) + "\n", encoding="ascii")
+    assert aot.intact(path)
+    imported = []
+    monkeypatch.setattr(importlib.util, "module_from_spec", lambda spec: imported.append(spec) or 1 / 0)
+    with open(path, "r+b") as module:                             # a page's worth overwritten
+        module.seek(100)
+        module.write(b"\0" * 40)
+    assert aot.load(tmp_path, CORE, TYPES) is None and not imported
+    assert not path.exists() and not aot.digest_path(path).exists()
+    assert "bytes are not those its build wrote" in stream.getvalue() and "built again" in stream.getvalue()
+
+
+def test_a_truncated_module_built_here_does_not_kill_the_process(tmp_path):
+    """The linear core's module as the session's warm-up built it (tests/conftest.py),
+    copied with its digest and truncated: loading it in a child process says so and
+    returns None, where importing it died of SIGBUS (exit -7) with nothing on stderr."""
+    built = sorted(jit.cache_dir().glob(aot.module_name(CORE) + "-*" + importlib.machinery.EXTENSION_SUFFIXES[0]))
+    if not built or not aot.intact(built[0]):
+        pytest.skip("no module of the linear core built ahead in this session's cache")
+    copy = tmp_path / built[0].name
+    copy.write_bytes(built[0].read_bytes()[:len(built[0].read_bytes()) // 2])
+    aot.digest_path(copy).write_bytes(aot.digest_path(built[0]).read_bytes())
+    code = ("import sys; from pathlib import Path; from fem_impact.solvers.kernel import aot; "
+            "from fem_impact.solvers.kernel.linear import run_linear; "
+            f"aot.module_path = lambda folder, func, types: Path({str(copy)!r}); "
+            "print(aot.load(Path('.'), run_linear, ()))")
+    import subprocess
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=50)
+    assert done.returncode == 0, (done.returncode, done.stderr)
+    assert done.stdout.strip() == "None" and "removed and built again" in done.stderr
+    assert not copy.exists()

@@ -22,8 +22,9 @@ dispatcher compiles a signature of its own. Building needs a C compiler and setu
 (numba.pycc compiles its runtime's C sources beside the kernel). Where it fails (no compiler, a numba without
 `pycc`), `build` says why in one line on stderr and leaves a note (`NAME.failed`) so that
 the process and later ones use numba's cached dispatcher instead, as before;
-`fem-impact compile` tries again. A module that cannot be imported (damaged, or built by
-another Python) is removed and rebuilt.
+`fem-impact compile` tries again. A module whose bytes are not those its build wrote (its
+SHA-256 is written beside it: `intact`), or that cannot be imported (built by another
+Python), is removed and rebuilt.
 """
 
 from __future__ import annotations
@@ -136,11 +137,37 @@ def forget_failure(folder: Path) -> None:
             note.unlink()
 
 
+def digest_path(module: Path) -> Path:
+    """The file beside a module holding the SHA-256 of its bytes, written by its build."""
+    return module.with_name(module.name + ".sha256")
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def intact(module: Path) -> bool:
+    """True when the module's bytes are those its build wrote (its `digest_path`): a
+    truncated or overwritten shared object is not imported, since the dynamic loader
+    maps it and the process dies of SIGBUS or SIGSEGV on the first missing page, with no
+    error to catch (0.5 ms of hashing a warm load, for the linear core's 0.7 MB)."""
+    sidecar = digest_path(module)
+    try:
+        return sidecar.is_file() and not sidecar.is_symlink() and \
+            sidecar.read_text(encoding="ascii").strip() == _digest(module)
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def load(folder: Path, func, types: tuple):
     """`func` from its module for `types` in `folder`, or None where it is not there; a
-    module that cannot be imported is removed (the next build replaces it)."""
+    module that is not `intact` or cannot be imported is removed (the next build replaces
+    it)."""
     path = module_path(folder, func, types)
     if not path.is_file():
+        return None
+    if not intact(path):
+        _remove_damaged(path, "its bytes are not those its build wrote")
         return None
     try:
         spec = importlib.util.spec_from_file_location(module_name(func), path)
@@ -148,11 +175,16 @@ def load(folder: Path, func, types: tuple):
         spec.loader.exec_module(module)
         return getattr(module, func.__name__)
     except (ImportError, OSError, AttributeError) as error:
-        print(f"fem-impact: the compiled module {path} could not be loaded ({error}); it is "
-              "removed and built again", file=sys.stderr, flush=True)
-        if path.is_file() and not path.is_symlink():
-            path.unlink()
+        _remove_damaged(path, str(error))
         return None
+
+
+def _remove_damaged(path: Path, why: str) -> None:
+    print(f"fem-impact: the compiled module {path} could not be loaded ({why}); it is "
+          "removed and built again", file=sys.stderr, flush=True)
+    for file in (path, digest_path(path)):
+        if file.is_file() and not file.is_symlink():
+            file.unlink()
 
 
 def build(func, args, folder: Path, types: tuple):
@@ -177,7 +209,7 @@ def build(func, args, folder: Path, types: tuple):
 def _compile_into(func, args, target: Path) -> None:
     """numba.pycc's build of the module into `target`, in a folder of its own beside it,
     then renamed into place (never over anything but a regular file: a half-built module
-    is never loaded)."""
+    is never loaded), its digest beside it first (`intact`)."""
     import numba
     from numba.core import typing
     from numba.core.errors import NumbaPendingDeprecationWarning
@@ -186,8 +218,9 @@ def _compile_into(func, args, target: Path) -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", NumbaPendingDeprecationWarning)   # pycc's notice
         from numba.pycc import CC
-    if os.path.lexists(target) and (target.is_symlink() or not target.is_file()):
-        raise FileExistsError(f"{target} is not a regular file")
+    for path in (target, digest_path(target)):
+        if os.path.lexists(path) and (path.is_symlink() or not path.is_file()):
+            raise FileExistsError(f"{path} is not a regular file")
     compiling.defer_blas_probe()
     jit._register_jitable()
     work = Path(tempfile.mkdtemp(prefix=".build-", dir=target.parent))
@@ -203,6 +236,9 @@ def _compile_into(func, args, target: Path) -> None:
         with pipeline, _temporary_files_in(work):
             cc.compile()
         built = next(work.glob(name + "*"))
+        sidecar = work / "digest"
+        sidecar.write_text(_digest(built) + "\n", encoding="ascii")
+        os.replace(sidecar, digest_path(target))
         os.replace(built, target)
     finally:
         shutil.rmtree(work, ignore_errors=True)

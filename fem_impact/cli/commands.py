@@ -114,6 +114,10 @@ def compile_command(args) -> int:
     if not jit.numba_available():
         raise SceneError("compile", "numba is not installed: the kernel runs interpreted "
                          "(pip install numba, a core dependency, to compile it)")
+    why = jit.cache_unwritable()
+    if why:
+        raise SceneError("compile", f"the kernel compiles into its cache folder, and {why}: set "
+                         "XDG_CACHE_HOME to a writable folder (the cache goes under it)")
     from fem_impact.solvers.kernel import aot
     aot.forget_failure(jit.cache_dir())         # a build that failed before is tried again
     for kind in ["linear", "nonlinear"] if args.nonlinear else ["linear"]:

@@ -99,12 +99,52 @@ def enable() -> bool:
 
 def use_compiled(setting, linear: bool) -> bool:
     """Whether a run is compiled: `setting` is True, False or "auto"; FEM_IMPACT_JIT=0 in
-    the environment runs everything interpreted."""
+    the environment runs everything interpreted, and so does "auto" where the entry is not
+    in the cache and the cache folder cannot be written (`cache_unwritable`; True is then
+    refused, naming solver.jit)."""
     if setting is False or not numba_available() or os.environ.get("FEM_IMPACT_JIT") == "0":
         return False
-    if setting is True or linear or _ENABLED:
-        return True
-    return cache_is_warm("nonlinear")
+    if not (setting is True or linear or _ENABLED):
+        return cache_is_warm("nonlinear")
+    why = _cannot_compile("linear" if linear else "nonlinear", os.environ.get("XDG_CACHE_HOME"))
+    if why and setting is True:
+        from fem_impact.errors import SceneError
+        raise SceneError("solver.jit", f"= true compiles the kernel into its cache folder, {why}; set "
+                         "XDG_CACHE_HOME to a writable folder, or solver.jit = \"auto\" (which runs "
+                         "the kernel interpreted here)")
+    if why:
+        _note_interpreted(why)
+    return not why
+
+
+def _note_interpreted(why):
+    if "interpreted" not in _ANNOUNCED:
+        _ANNOUNCED.add("interpreted")
+        print(f"fem-impact: the compiled kernel is not in its cache and the cache folder {why}; "
+              "this process runs the kernel interpreted (the same results, slower): set "
+              "XDG_CACHE_HOME to a writable folder to compile it once", file=sys.stderr, flush=True)
+
+
+@functools.lru_cache(maxsize=None)
+def _cannot_compile(kind, cache_home):
+    """Why entry `kind` ("piece": a piece not yet in the cache) cannot be compiled ("" if
+    it can): it is not in the cache and the cache folder cannot be written. Asked once a
+    process (per cache home: tests change it)."""
+    return "" if kind != "piece" and cache_is_warm(kind) else cache_unwritable()
+
+
+def cache_unwritable() -> str:
+    """Why `cache_dir()` cannot be made or written ("" if it can be), found by making it
+    and a file in it."""
+    import tempfile
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            pass
+    except OSError as error:
+        return f"{folder} cannot be written ({error.strerror or error})"
+    return ""
 
 
 @functools.lru_cache(maxsize=1)
@@ -298,8 +338,13 @@ def compiled_function(func):
         return func
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
+        why = "" if piece_is_warm(*key) else _cannot_compile("piece", os.environ.get("XDG_CACHE_HOME"))
         built_ahead = (key in PIECES or key in STATE_LOOPS) and ahead_of_time(func)
-        _COMPILED[key] = _BuiltAhead(func) if built_ahead else _piece_dispatcher(func)
+        if why:                             # interpreted: no cache to compile it into
+            _note_interpreted(why)
+            _COMPILED[key] = func
+        else:
+            _COMPILED[key] = _BuiltAhead(func) if built_ahead else _piece_dispatcher(func)
     return _COMPILED[key]
 
 

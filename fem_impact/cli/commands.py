@@ -29,18 +29,36 @@ def _print_json(data):
 
 
 def _check_outputs(args):
-    """Refuse unusable output options before the simulation, not after it."""
+    """Refuse unusable output options before the simulation, not after it: also two
+    outputs to one file, or an output onto the scene file being read."""
     from fem_impact.outputs.atomic import check_output_dir, check_output_file
-    if args.csv:
-        check_output_file(args.csv, "--csv")
-    if args.plot:
+    targets = {}
+    if args.csv is not None:
+        targets["--csv"] = check_output_file(args.csv, "--csv")
+    if args.plot is not None:
         from fem_impact.outputs.history_files import check_plot_path
-        check_output_file(args.plot, "--plot")
+        targets["--plot"] = check_output_file(args.plot, "--plot")
         check_plot_path(args.plot)            # the format of the name given, a link's too
-    if args.vtk and _plugin("fem_impact.exporters", "vtk") is None:
+    if args.vtk is not None and _plugin("fem_impact.exporters", "vtk") is None:
         raise SceneError("--vtk", "VTK export needs the compare package (pip install fem-impact[report])")
-    if args.vtk:
+    if args.vtk is not None:
         check_output_dir(args.vtk, "--vtk")
+    _check_distinct(targets, args.scene)
+
+
+def _check_distinct(targets, scene):
+    """Refuse an output file that is another's, or the scene file itself."""
+    import os
+    from pathlib import Path
+    seen = {}
+    if Path(scene).is_file():
+        seen[os.path.realpath(scene)] = f"the scene file {scene!r}"
+    for option, target in targets.items():
+        real = os.path.realpath(target)
+        if real in seen:
+            raise SceneError(option, f"{str(target)!r} is also {seen[real]}: it would be overwritten; "
+                             "give another file name")
+        seen[real] = f"the file of {option}"
 
 
 def _mode_summary(scene) -> str:

@@ -56,8 +56,13 @@ def _existing(target: Path, path: Path, option: str):
 
 def check_output_file(path, option: str) -> Path:
     """The file an option writes to (a symbolic link followed), refused (SceneError naming
-    the option) if it exists and is not a regular file, or its directory does not exist
-    or is not writable; checked before any long computation."""
+    the option) if it is empty or ends in a separator (a folder's name), exists and is not
+    a regular file, or its directory does not exist or is not writable; checked before
+    any long computation."""
+    if not str(path) or str(path).endswith(("/", os.sep)):
+        raise SceneError(option, f"{str(path)!r} is not a file name; give one, e.g. {option} out.csv"
+                         if option != "--plot" else f"{str(path)!r} is not a file name; give one, e.g. "
+                         "--plot out.png")
     path = Path(path)
     target = follow_link(path)
     old = _existing(target, path, option)
@@ -78,7 +83,10 @@ def check_output_file(path, option: str) -> Path:
 def check_output_dir(path, option: str) -> Path:
     """The folder an option writes into (absolute, a symbolic link followed), refused
     (SceneError naming the option) unless it is a directory, or absent with an existing
-    parent; either must be writable. Checked before any long computation."""
+    parent; either must be writable; an empty name is refused (it would be the current
+    folder). Checked before any long computation."""
+    if not str(path):
+        raise SceneError(option, "is empty; give a folder's name (\".\" for the current folder)")
     target = follow_link(path).absolute()
     old = _existing(target, Path(path), option)
     if old is not None and not stat.S_ISDIR(old.st_mode):

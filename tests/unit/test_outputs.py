@@ -183,3 +183,37 @@ def test_a_folder_built_beside_its_target_gets_the_target_mode(tmp_path):
         os.umask(old)
     assert stat.S_IMODE(new.stat().st_mode) == 0o755
     assert stat.S_IMODE(kept.stat().st_mode) == 0o750
+
+
+@pytest.mark.parametrize("option, value, words", [
+    ("--csv", "", "is not a file name"), ("--plot", "", "is not a file name"),
+    ("--csv", "series.csv/", "is not a file name"), ("--vtk", "", "is empty"),
+])
+def test_an_empty_name_or_a_folders_name_is_refused_before_the_run(tmp_path, capsys, monkeypatch,
+                                                                    option, value, words):
+    """They were ignored ("" wrote nothing, exit 0) or taken as another ("x.csv/" wrote x.csv)."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr("fem_impact.simulate", lambda scene: pytest.fail("simulated"))
+    assert cli.main(RUN + [option, value]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"fem-impact: error: {option}: ") and words in err
+    assert os.listdir(tmp_path) == []
+
+
+def test_an_output_onto_the_scene_file_or_onto_another_output_is_refused(tmp_path, capsys, monkeypatch):
+    """`run mine.toml --csv mine.toml` overwrote the scene with the series; `--csv a.png
+    --plot a.png` wrote both to one file. A link to the scene is the scene."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr("fem_impact.simulate", lambda scene: pytest.fail("simulated"))
+    from fem_impact.scene.loading import builtin_scene_text
+    scene = tmp_path / "mine.toml"
+    scene.write_text(builtin_scene_text("axial-free"))
+    (tmp_path / "link.csv").symlink_to(scene)
+    cases = [(["--csv", "mine.toml"], "--csv", "the scene file"), (["--csv", "link.csv"], "--csv", "the scene file"),
+             (["--csv", "same.png", "--plot", "same.png"], "--plot", "the file of --csv")]
+    for extra, option, words in cases:
+        assert cli.main(["run", "mine.toml", "-q"] + extra) == 2
+        err = capsys.readouterr().err
+        assert err.startswith(f"fem-impact: error: {option}: ") and words in err, err
+    assert scene.read_text() == builtin_scene_text("axial-free")
+    assert sorted(os.listdir(tmp_path)) == ["link.csv", "mine.toml"]

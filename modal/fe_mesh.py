@@ -130,6 +130,11 @@ def read_line_mesh(mesh, length: float | None = None) -> MeshLine:
         raise ValueError(f"mesh {str(path)!r} is not a 1D line mesh along x: its points have "
                          f"nonzero y/z coordinates; lay the body along the x axis")
     lines = np.concatenate([b.data for b in data.cells if b.type == "line"]).T
+    if lines.size and (lines.min() < 0 or lines.max() >= len(x)):
+        named = int(lines.min() if lines.min() < 0 else lines.max())
+        raise ValueError(f"mesh {str(path)!r} has line cells naming point {named} of {len(x)} "
+                         f"points (0..{len(x) - 1}); the file is damaged or not a mesh of its own "
+                         "points: write it again")
     order = np.argsort(x)
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))

@@ -184,6 +184,12 @@ def test_mesh_files_rejected_unless_1d_line_mesh(tmp_path):
         fe_modes("bar-free-free", 1, 1.0, mesh=gap)
     with pytest.raises(ValueError, match="spans 0..1.5 m but the body length is 2"):
         fe_modes("bar-free-free", 2, 2.0, mesh="rod-1.5m")
+    # a cell naming a point the file does not have (an IndexError before; -1 wrapped round)
+    for cell, named in (([0, 5], "point 5 of 2"), ([-1, 0], "point -1 of 2")):
+        bad = tmp_path / "bad.vtu"
+        meshio.write(bad, meshio.Mesh(np.array([[0, 0, 0], [1.0, 0, 0]]), [("line", np.array([cell]))]))
+        with pytest.raises(ValueError, match=named):
+            fe_modes("bar-free-free", 1, 1.0, mesh=bad)
 
 
 def test_mesh_roundtrip_and_graded_mesh(tmp_path):

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import numbers
 import reprlib
 
 from fem_impact.errors import SceneError
@@ -96,7 +97,8 @@ def check_keys(table: dict, allowed, path: str):
 
 
 def number(value, path, *, positive=False, nonnegative=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    # numbers.Real: numpy's scalars too (a mapping of overrides built from arrays)
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise SceneError(path, f"must be a number, got {shown(value)}")
     try:
         value = float(value)
@@ -122,8 +124,9 @@ def in_range(value, path, bounds, unit, why):
 
 
 def integer(value, path, *, minimum=1, maximum=None):
-    if isinstance(value, bool) or not isinstance(value, int):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):     # np.int64 too
         raise SceneError(path, f"must be a whole number, got {shown(value)}")
+    value = int(value)
     if value < minimum:
         raise SceneError(path, f"must be at least {minimum}, got {shown(value)}")
     if maximum is not None and value > maximum:

@@ -42,3 +42,24 @@ def test_a_string_without_equals_names_set():
     with pytest.raises(SceneError) as info:
         load_scene("axial-free", "bodies.rod.modes.count")
     assert info.value.field == "--set" and "PATH=VALUE" in str(info.value)
+
+
+def test_numpy_scalars_are_numbers_and_whole_numbers():
+    """A mapping built from arrays: np.int64 was refused as "not a whole number" while
+    np.float64 passed; numpy's booleans and fractional floats stay refused."""
+    import numpy as np
+    scene = load_scene("axial-free", {"bodies.rod.modes.count": np.int64(7),
+                                      "bodies.striker.velocity": [np.float32(1.5), np.int32(0)]})
+    assert scene.bodies["rod"].modes.count == 7 and type(scene.bodies["rod"].modes.count) is int
+    assert scene.bodies["striker"].velocity == (1.5, 0.0)
+    for bad in (np.bool_(True), np.float64(7.0), 7.5):
+        with pytest.raises(SceneError) as info:
+            load_scene("axial-free", {"bodies.rod.modes.count": bad})
+        assert info.value.field == "bodies.rod.modes.count"
+
+
+def test_history_of_something_else_is_refused():
+    from fem_impact.results.history import history
+    with pytest.raises(SceneError) as info:
+        history(None)
+    assert info.value.field == "result"

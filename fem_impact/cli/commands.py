@@ -266,11 +266,20 @@ def _parse(argv):
     return build_parser(True).parse_args(argv)
 
 
+def _quiet_kernel(quiet):
+    """-q silences the kernel's compile lines too."""
+    if not quiet:
+        return contextlib.nullcontext()
+    from fem_impact.solvers.kernel.jit import quiet_announcements
+    return quiet_announcements()
+
+
 def _main(argv) -> int:
     from numpy.linalg import LinAlgError
     try:
         args = _parse(argv)
-        code = args.handler(args)
+        with _quiet_kernel(getattr(args, "quiet", False)):
+            code = args.handler(args)
         sys.stdout.flush()            # a full disk shows here, not at exit
         return code
     except SceneError as exc:

@@ -273,3 +273,20 @@ def test_a_truncated_module_built_here_does_not_kill_the_process(tmp_path):
     assert done.returncode == 0, (done.returncode, done.stderr)
     assert done.stdout.strip() == "None" and "removed and built again" in done.stderr
     assert not copy.exists()
+
+
+def test_minus_q_silences_the_compile_lines(tmp_path, monkeypatch, capsys):
+    """The CLI's -q: no compile line (the CLI runs its command inside
+    `jit.quiet_announcements`); without -q the same command says it once."""
+    from fem_impact import cli
+    from fem_impact.cli import commands
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+
+    def compiling(args):
+        jit._announce("linear")
+        return 0
+    monkeypatch.setattr(commands, "scenes_command", compiling)
+    for flags, lines in ((["-q"], 0), ([], 1)):
+        monkeypatch.setattr(jit, "_ANNOUNCED", set())
+        assert cli.main(["scenes"] + flags) == 0
+        assert capsys.readouterr().err.count("compiling the modal kernel's linear core") == lines

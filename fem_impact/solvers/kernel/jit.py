@@ -38,6 +38,7 @@ same compiled code, and `cache_is_warm` tells the truth about what a run will lo
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib
@@ -75,6 +76,7 @@ _COMPILED = {}
 _ENABLED = []
 _WARM = set()
 _ANNOUNCED = set()
+_QUIET = []
 
 
 @functools.lru_cache(maxsize=1)
@@ -216,12 +218,24 @@ def _piece_name(module, name):
     return f"{module.rsplit('.', 1)[-1]}.{name}"
 
 
+@contextlib.contextmanager
+def quiet_announcements():
+    """No compile or pruning lines on stderr while the block runs (the CLI's -q); what is
+    wrong (a damaged module, a cache that cannot be written) is still said."""
+    _QUIET.append(True)
+    try:
+        yield
+    finally:
+        _QUIET.pop()
+
+
 def _announce_once(key, what, seconds, scope):
     if key not in _ANNOUNCED:
         _ANNOUNCED.add(key)
-        print(f"fem-impact: compiling the modal kernel's {what} with numba, once for this {scope} "
-              f"(about {seconds} s of CPU; later runs load it from {cache_dir()})",
-              file=sys.stderr, flush=True)
+        if not _QUIET:
+                print(f"fem-impact: compiling the modal kernel's {what} with numba, once for this {scope} "
+                  f"(about {seconds} s of CPU; later runs load it from {cache_dir()})",
+                  file=sys.stderr, flush=True)
         _prune_once()
 
 
@@ -237,7 +251,7 @@ def prune_stale_versions():
     (`cache_versions`), saying so in one line on stderr if there were any."""
     from fem_impact.solvers.kernel.cache_versions import prune_other_versions
     removed, freed = prune_other_versions(cache_dir())
-    if removed:
+    if removed and not _QUIET:
         print(f"fem-impact: removed {len(removed)} cache folder{'s' if len(removed) > 1 else ''} of "
               f"other kernel versions ({freed / 1e6:.1f} MB) from {cache_dir().parent}",
               file=sys.stderr, flush=True)

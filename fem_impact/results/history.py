@@ -9,7 +9,6 @@ import numpy as np
 from fem_impact.model.bodies import FlexibleModel, J, rotation
 from fem_impact.contact.hertz import hertz_force
 from fem_impact.errors import SceneError
-from fem_impact.results.result import SimulationResult
 from fem_impact.results.rigid_equivalent import energy_balance, rigid_equivalent_velocity
 from fem_impact.model.plane_stress import PlaneStressModel
 
@@ -98,7 +97,7 @@ def contact_forces(system, q, qd, state):
 def history(result, times=None) -> History:
     """The run sampled at `times` (s; default: 400 uniform times plus the contact events),
     from the exact dense motion of the run: see `History` for what it holds."""
-    if not isinstance(result, SimulationResult):
+    if not (hasattr(result, "system") and hasattr(result, "trajectory")):     # a SimulationResult
         raise SceneError("result", f"expected what fem_impact.simulate returns, got {type(result).__name__}")
     system, traj = result.system, result.trajectory
     t = sample_times(result) if times is None else np.asarray(times, float)

@@ -22,7 +22,9 @@ def sweep(scene, vary: dict, *, overrides=(), sample: int | None = None, seed: i
     vary: {path: values}; values a list, or a string as for `--vary` ("0.2,0.3",
     "linspace(a,b,n)", "logspace(a,b,n)", "geomspace(a,b,n)"); a path's element i of a
     vector is PATH.i. With `sample=N`: {path: (low, high)} ranges and N points of a Latin
-    hypercube drawn with `seed` (whole-number bounds give whole numbers).
+    hypercube drawn with `seed` (a whole number ≥ 0). Whole-number bounds give whole
+    numbers, and a point that rounds onto another is computed and returned once, so such
+    a sample can have fewer than N points.
     out: a folder for results.csv, results.parquet and sweep.toml; a second call with the
     same arguments computes only the points it lacks (`retry_errors` recomputes failed
     ones, `fresh` discards what is stored). Without `out` nothing is written.

@@ -67,13 +67,15 @@ def register(subparsers):
 def sweep_command(args) -> int:
     from fem_impact.sweeps.grid import plan_from_options
     from fem_impact.outputs.history_files import require_matplotlib
-    from fem_impact.sweeps.maps import check_plottable
+    from fem_impact.sweeps.maps import check_plan
     from fem_impact.sweeps.run import SweepInterrupted, run_sweep
     if args.seed is not None and args.sample is None:
         raise SceneError("--seed", "applies to --sample N only")
     plan = plan_from_options(args.vary, args.sample, 0 if args.seed is None else args.seed)
+    if not args.quiet:
+        _note_repeats(plan)
     if args.plot:                         # refused before a point runs, as `run --plot` is
-        check_plottable(plan.paths)
+        check_plan(plan)
         require_matplotlib()
     out = Path(args.out or f"sweep-{Path(args.scene).stem}")
     try:
@@ -99,13 +101,23 @@ def sweep_command(args) -> int:
     return 0
 
 
+def _note_repeats(plan):
+    """A sample whose whole-number values repeat a point has fewer points than --sample N
+    (each is computed and stored once): say so, before they run."""
+    repeats = (plan.n or 0) - len(plan.points)
+    if plan.kind == "sample" and repeats > 0:
+        print(f"fem-impact sweep: --sample {plan.n} gives {len(plan.points)} distinct points: "
+              f"whole-number bounds a:b give whole numbers, and {repeats} point(s) rounded "
+              "onto another are computed once (write a.0:b.0 for real values)", file=sys.stderr)
+
+
 def plot_command(args) -> int:
-    _print_maps(Path(args.folder), False)
+    _print_maps(Path(args.folder), False, "plot")
     return 0
 
 
-def _print_maps(folder, quiet):
+def _print_maps(folder, quiet, option="--plot"):
     from fem_impact.sweeps.maps import write_maps
-    files = write_maps(folder)
+    files = write_maps(folder, option)
     if not quiet:
         print("map: " + ", ".join(str(f) for f in files))

@@ -19,6 +19,7 @@ import sys
 from dataclasses import dataclass
 
 from fem_impact.errors import SceneError
+from fem_impact.sweeps.text import cell
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -28,6 +29,9 @@ else:  # pragma: no cover
 SPACINGS = ("linspace", "logspace", "geomspace")
 _SPACING = re.compile(r"^\s*(linspace|logspace|geomspace)\s*\((.*)\)\s*$")
 MAX_POINTS = 10_000_000
+MAX_SEED = 2 ** 63 - 1          # sweep.toml stores the seed, and TOML integers are 64-bit
+FORMS = ("V1,V2,... (TOML values, as for --set), linspace(a,b,n), logspace(a,b,n) "
+         "or geomspace(a,b,n)")
 
 
 @dataclass(frozen=True)
@@ -78,7 +82,12 @@ def spaced(kind: str, arguments: str, field: str, limit: int = MAX_POINTS) -> tu
                          "points; give a smaller n or vary fewer values")
     if kind == "geomspace" and (a == 0 or b == 0 or (a < 0) != (b < 0)):
         raise SceneError(field, f"geomspace needs bounds of one sign, not zero; got {a}, {b}")
-    values = [float(v) for v in getattr(np, kind)(a, b, n)]
+    with np.errstate(over="ignore", invalid="ignore"):    # refused below, not warned about
+        values = [float(v) for v in getattr(np, kind)(a, b, n)]
+    if not all(math.isfinite(v) for v in values):
+        exponents = " (logspace's a and b are powers of 10)" if kind == "logspace" else ""
+        raise SceneError(field, f"{kind}({arguments}) gives values beyond the largest float, "
+                         f"about 1.8e308{exponents}; give smaller bounds")
     if kind == "linspace" and all(isinstance(v, int) for v in (a, b)) \
             and all(v.is_integer() for v in values):
         values = [int(v) for v in values]
@@ -97,10 +106,24 @@ def value_list(spec: str, field: str, limit: int = MAX_POINTS) -> tuple[list, st
     try:
         values = tomllib.loads(f"v = [{spec}]")["v"]
     except tomllib.TOMLDecodeError:
-        values = [toml_value(part) for part in spec.split(",")]
+        values = _bare_values(spec, field)
     if not values:
         raise SceneError(field, "give at least one value, e.g. PATH=1.0,2.0 or PATH=linspace(1,2,5)")
     return values, "list"
+
+
+def _bare_values(spec: str, field: str) -> list:
+    """The values of a list that is not TOML, each read as --set reads it (DOP853,RK45 are
+    bare strings). A bracket means a misspelt function (linspce(1,5,4) would split into
+    'linspce(1', '5', '4)'), and an empty value a stray comma: both are refused, as
+    every point would otherwise be stored as an error."""
+    parts = spec.split(",")
+    if "(" in spec or ")" in spec:
+        raise SceneError(field, f"{spec!r} is neither a list of values nor a spacing: give "
+                         f"{FORMS}")
+    if any(not part.strip() for part in parts):
+        raise SceneError(field, f"{spec!r} has an empty value between commas: give {FORMS}")
+    return [toml_value(part) for part in parts]
 
 
 def _range(spec: str):
@@ -169,7 +192,7 @@ def grid_plan(vary: dict) -> Plan:
         field = f"--vary {path}"
         limit = MAX_POINTS // math.prod(len(v) for v in values)      # points left for this path
         vals, how = value_list(given, field, limit) if isinstance(given, str) else (_listed(given, field), "list")
-        texts = [repr(v) for v in vals]
+        texts = [cell(v) for v in vals]          # results.csv tells points apart by these
         if len(set(texts)) < len(texts):
             twice = next(t for t in texts if texts.count(t) > 1)
             raise SceneError(field, f"the value {twice} is given twice")
@@ -192,6 +215,7 @@ def sample_plan(ranges: dict, n: int, seed: int) -> Plan:
     _check_paths(list(paths))
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
         raise SceneError("--sample", f"must be a whole number from 1 to {MAX_POINTS}, got {n!r}")
+    seed = _seed(seed)
     bounds = []
     for path, given in ranges.items():
         bounds.append(value_range(given, f"--vary {path}"))
@@ -207,7 +231,23 @@ def sample_plan(ranges: dict, n: int, seed: int) -> Plan:
         columns.append([int(v) for v in np.rint(scaled[:, j])] if whole
                        else [float(v) for v in scaled[:, j]])
     return Plan("sample", paths, tuple(bounds), ("range",) * len(paths),
-                tuple(zip(*columns)), n=n, seed=seed)
+                distinct(zip(*columns)), n=n, seed=seed)
+
+
+def _seed(seed) -> int:
+    import numbers
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
+        raise SceneError("--seed", f"must be a whole number from 0 to {MAX_SEED}, got {seed!r}")
+    return int(seed)
+
+
+def distinct(points) -> tuple:
+    """The points without repeats, in their order: whole numbers rounded from a sample can
+    coincide, and results.csv holds a point once (a sample may so have fewer than n)."""
+    first = {}
+    for point in points:
+        first.setdefault(tuple(cell(v) for v in point), tuple(point))
+    return tuple(first.values())
 
 
 def plan_from_options(vary: list[str], sample: int | None = None, seed: int = 0) -> Plan:

@@ -19,7 +19,7 @@ from fem_impact.outputs.atomic import atomic_path, write_text
 from fem_impact.errors import SceneError
 from fem_impact.outputs.history_files import require_matplotlib
 from fem_impact.sweeps import store
-from fem_impact.sweeps.table import typed_columns
+from fem_impact.sweeps.table import typed_columns, varied_column
 from fem_impact.sweeps.text import cell
 
 MAP_CSV, MAP_PNG = store.MAP_CSV, store.MAP_PNG
@@ -40,25 +40,35 @@ def axis_label(path: str) -> str:
     return f"{path} ({unit})" if unit else path
 
 
-def check_plottable(paths, kind: str = "grid"):
+def check_plottable(paths, option: str = "--plot"):
     """A sweep of `paths` can be drawn: one or two of them (a line or a heat map)."""
     if not 1 <= len(paths) <= 2:
-        raise SceneError("--plot", f"draws one or two varied paths (a line or a heat map); "
+        raise SceneError(option, f"draws one or two varied paths (a line or a heat map); "
                          f"this sweep varies {len(paths)}: {', '.join(paths)}")
 
 
-def _numeric(columns, paths):
+def check_plan(plan, option: str = "--plot"):
+    """`sweep --plot` of `plan` (grid.Plan) can be drawn: checked before a point runs, on
+    the values as results.csv will read back."""
+    check_plottable(plan.paths, option)
+    columns = {p: varied_column([cell(point[j]) for point in plan.points])
+               for j, p in enumerate(plan.paths)}
+    _numeric(columns, plan.paths, option)
+
+
+def _numeric(columns, paths, option: str):
     for path in paths:
         if not all(isinstance(v, (int, float)) for v in columns[path]):
-            raise SceneError("--plot", f"{path} has values that are not numbers; a map needs "
+            raise SceneError(option, f"{path} has values that are not numbers; a map needs "
                              "a numeric axis")
 
 
 def load(folder) -> tuple[dict, dict]:
-    """(sweep.toml, typed columns of results.csv) of a sweep folder."""
-    folder = store.check_folder(folder, "DIR")
-    meta = store.read_manifest(folder)
-    rows = store.read_rows(folder, meta["paths"])
+    """(sweep.toml, typed columns of results.csv) of a sweep folder; a damaged one is
+    refused with the remedy of `fem-impact plot` (run the sweep again)."""
+    folder = store.check_folder(folder, store.PLOT.option)
+    meta = store.read_manifest(folder, store.PLOT)
+    rows = store.read_rows(folder, meta["paths"], store.PLOT)
     if not rows:
         raise SceneError(str(folder), f"{store.RESULTS} holds no points yet")
     return meta, typed_columns(meta["paths"], rows)
@@ -181,21 +191,22 @@ def figure(meta, columns, axes=None, e=None):
     return fig
 
 
-def write_maps(folder) -> list[Path]:
-    """DIR/map.csv (grids only) and DIR/map.png of a sweep folder; returns the files."""
+def write_maps(folder, option: str = "--plot") -> list[Path]:
+    """DIR/map.csv (grids only) and DIR/map.png of a sweep folder; returns the files.
+    option: how messages name what asked for them (`sweep --plot`, or the `plot` command)."""
     folder = Path(folder)
     meta, columns = load(folder)
     paths = meta["paths"]
-    check_plottable(paths)
-    _numeric(columns, paths)
+    check_plottable(paths, option)
+    _numeric(columns, paths, option)
     written = []
     axes = e = None
     if meta.get("kind") == "grid":
         axes, e = regular_grid(paths, columns)
-        write_text(folder / MAP_CSV, map_csv_text(paths, axes, e), "--plot")
+        write_text(folder / MAP_CSV, map_csv_text(paths, axes, e), option)
         written.append(folder / MAP_CSV)
-    require_matplotlib(note=" (map.csv is written)" if written else "")
+    require_matplotlib(option, note=" (map.csv is written)" if written else "")
     target = folder / MAP_PNG
-    with atomic_path(target, "--plot") as tmp:
+    with atomic_path(target, option) as tmp:
         figure(meta, columns, axes, e).savefig(tmp, format="png", dpi=130)
     return written + [target]

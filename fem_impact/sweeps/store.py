@@ -36,6 +36,20 @@ MAP_CSV, MAP_PNG = "map.csv", "map.png"
 FILES = (RESULTS, MANIFEST, PARQUET, MAP_CSV, MAP_PNG)
 VERSIONED = ("numpy", "scipy", "scikit-fem")
 STATUSES = ("ok", "error")
+SECTIONS = ("vary", "versions", "table")     # the tables of sweep.toml
+
+
+@dataclass(frozen=True)
+class Remedy:
+    """How a message about a store names its folder and says how to recover: a sweep
+    names --out (another one, or --fresh to start over); `fem-impact plot` has neither and
+    names its DIR (the sweep is run again)."""
+    option: str
+    fix: str
+
+
+RESUME = Remedy("--out", "give another --out, or --fresh to discard its results")
+PLOT = Remedy("DIR", "run the `fem-impact sweep ... --out DIR` that wrote it again, with --fresh")
 
 
 def header(paths) -> list:
@@ -94,7 +108,9 @@ def write_manifest(folder: Path, manifest: dict):
                  "software versions of results.csv\n" + toml_document(manifest) + "\n")
 
 
-def read_manifest(folder: Path) -> dict:
+def read_manifest(folder: Path, remedy: Remedy = PLOT, needs=()) -> dict:
+    """sweep.toml, refused (SceneError naming `remedy.option`, saying `remedy.fix`) unless
+    it reads back as a table with the varied paths and the sections in `needs`."""
     path = Path(folder) / MANIFEST
     if not Path(folder).is_dir():
         raise SceneError(str(folder), "no such folder: give the folder a `fem-impact sweep "
@@ -102,23 +118,61 @@ def read_manifest(folder: Path) -> dict:
     if not path.is_file():
         raise SceneError(str(folder), f"no {MANIFEST} here: not a folder written by "
                          "`fem-impact sweep --out`")
+    meta, why = _parsed_manifest(path)
+    if why is None:
+        missing = [key for key in needs if key not in meta]      # a file cut short
+        why = "no " + ", ".join(f"[{key}]" for key in missing) if missing else None
+    if why is not None:
+        raise SceneError(remedy.option, f"{path} cannot be read ({why}): {remedy.fix}")
+    return meta
+
+
+def _parsed_manifest(path: Path) -> tuple:
+    """(sweep.toml's table, None), or (None, why it cannot be used)."""
     try:
-        return tomllib.loads(path.read_text())
+        meta = tomllib.loads(path.read_bytes().decode("utf-8"))
+    except OSError as exc:
+        return None, exc.strerror or str(exc)
+    except UnicodeDecodeError:
+        return None, "not UTF-8 text"
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(str(path), f"is not valid TOML ({exc}); run the sweep again") from None
+        return None, f"not valid TOML: {exc}"
+    paths = meta.get("paths")
+    if not isinstance(paths, list) or not paths or not all(isinstance(p, str) and p for p in paths):
+        return None, "no list of varied paths" if paths is None else f"paths = {paths!r}"
+    for key in SECTIONS:
+        if not isinstance(meta.get(key, {}), dict):
+            return None, f"{key} = {meta[key]!r}, not a table"
+    if not all(isinstance(v, dict) for v in meta.get("vary", {}).values()):
+        return None, "a [vary] entry that is not a table"
+    return meta, None
 
 
-def check_resumable(folder: Path, manifest: dict):
-    """Refuse to add points to a folder holding another scene, paths or software."""
+def check_resumable(folder: Path, manifest: dict, remedy: Remedy = RESUME):
+    """Refuse to add points to a folder holding another scene, paths or software, or a
+    sweep.toml that cannot be read (then nothing says whose its results are)."""
     if not (folder / RESULTS).is_file():
         return
-    old = read_manifest(folder)
+    if not (folder / MANIFEST).is_file():
+        raise SceneError(remedy.option, f"{folder} holds {RESULTS} but no {MANIFEST}, which "
+                         f"says what its points were computed from: {remedy.fix}")
+    old = read_manifest(folder, remedy, needs=("versions", "table"))
     for key, what in (("paths", "varies other paths"), ("table", "holds another scene "
                       "(or other --set values)"), ("versions", "was computed by other software")):
-        if old.get(key) != manifest[key]:
-            raise SceneError("--out", f"{folder} {what}: {key} {old.get(key)!r} here, "
-                             f"{manifest[key]!r} now; give another --out, or --fresh to "
-                             "discard its results")
+        if old[key] != manifest[key]:
+            where, was, now = _difference(old[key], manifest[key])
+            raise SceneError(remedy.option, f"{folder} {what}: {key}{where} {was!r} here, "
+                             f"{now!r} now; {remedy.fix}")
+
+
+def _difference(old, new, where: str = "") -> tuple:
+    """(".dotted.key", old value, new value) of the first difference of two tables, so a
+    message shows the one field that differs rather than both whole tables."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        for key in list(old) + [k for k in new if k not in old]:
+            if old.get(key) != new.get(key):
+                return _difference(old.get(key), new.get(key), f"{where}.{key}")
+    return where, old, new
 
 
 @dataclass(frozen=True)
@@ -155,9 +209,9 @@ def _problem(row, paths):
     return None if row[n + len(RESULT_FIELDS)] in STATUSES else "with an unknown status"
 
 
-def scan(folder: Path, paths) -> Stored:
+def scan(folder: Path, paths, remedy: Remedy = RESUME) -> Stored:
     """Read and check every line of results.csv without changing the file; a header
-    other than this sweep's is a SceneError naming --out."""
+    other than this sweep's is a SceneError naming `remedy.option`."""
     path = Path(folder) / RESULTS
     if not path.is_file():
         return Stored([], {}, False)
@@ -166,8 +220,8 @@ def scan(folder: Path, paths) -> Stored:
         return Stored([], {}, bool(tail))
     head, why = _cells(lines[0])
     if head != header(paths):
-        raise SceneError("--out", f"{path} has the columns {head if why is None else why}, "
-                         f"this sweep writes {header(paths)}; give another --out, or --fresh")
+        raise SceneError(remedy.option, f"{path} has the columns {head if why is None else why}, "
+                         f"not the {header(paths)} its {MANIFEST} names; {remedy.fix}")
     rows, dropped = [], {}
     for line in lines[1:]:
         row, why = _cells(line)
@@ -179,16 +233,16 @@ def scan(folder: Path, paths) -> Stored:
     return Stored(rows, dropped, bool(tail))
 
 
-def read_rows(folder: Path, paths) -> list:
+def read_rows(folder: Path, paths, remedy: Remedy = RESUME) -> list:
     """The usable rows of results.csv ([] when there is none); the file is not changed."""
-    return scan(folder, paths).rows
+    return scan(folder, paths, remedy).rows
 
 
-def load_rows(folder: Path, paths, stream=None) -> list:
+def load_rows(folder: Path, paths, stream=None, remedy: Remedy = RESUME) -> list:
     """The usable rows, for a sweep about to append: when lines were dropped or the last
     one is torn, results.csv is first rewritten with the usable rows only (once all were
     read and checked), and one line on `stream` (stderr) says how many were dropped."""
-    stored = scan(folder, paths)
+    stored = scan(folder, paths, remedy)
     if stored.dropped or stored.torn:
         rewrite(folder, paths, stored.rows)
     if stored.dropped:

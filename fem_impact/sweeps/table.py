@@ -60,17 +60,20 @@ def structured(paths, points, rows):
     return np.array(records, dtype=dtype)
 
 
+def varied_column(cells) -> list:
+    """A varied path's cells as numbers where every one is a number, else as their text."""
+    parsed = [_number_or_toml(text) for text in cells]
+    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in parsed)
+    whole = numeric and all(isinstance(v, int) for v in parsed)
+    return [int(v) for v in parsed] if whole else \
+        [float(v) for v in parsed] if numeric else list(cells)
+
+
 def typed_columns(paths, rows) -> dict:
     """{column: values} from results.csv cells: varied columns as numbers where every
     cell is one (else their text), results as numbers with None where missing."""
     n = len(paths)
-    out = {}
-    for j, path in enumerate(paths):
-        parsed = [_number_or_toml(r[j]) for r in rows]
-        numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in parsed)
-        whole = numeric and all(isinstance(v, int) for v in parsed)
-        out[path] = [int(v) for v in parsed] if whole else \
-            [float(v) for v in parsed] if numeric else [r[j] for r in rows]
+    out = {path: varied_column([r[j] for r in rows]) for j, path in enumerate(paths)}
     for j, key in enumerate(RESULT_FIELDS):
         out[key] = [result_value(r[n + j], key, None) for r in rows]
     out["status"] = [r[n + len(RESULT_FIELDS)] for r in rows]

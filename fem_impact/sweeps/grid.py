@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import numbers
 import re
 import sys
 from dataclasses import dataclass
@@ -213,8 +214,9 @@ def sample_plan(ranges: dict, n: int, seed: int) -> Plan:
     from scipy.stats import qmc
     paths = tuple(ranges)
     _check_paths(list(paths))
-    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or not 1 <= n <= MAX_POINTS:
         raise SceneError("--sample", f"must be a whole number from 1 to {MAX_POINTS}, got {n!r}")
+    n = int(n)
     seed = _seed(seed)
     bounds = []
     for path, given in ranges.items():
@@ -235,7 +237,6 @@ def sample_plan(ranges: dict, n: int, seed: int) -> Plan:
 
 
 def _seed(seed) -> int:
-    import numbers
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or not 0 <= seed <= MAX_SEED:
         raise SceneError("--seed", f"must be a whole number from 0 to {MAX_SEED}, got {seed!r}")
     return int(seed)

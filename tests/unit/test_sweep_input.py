@@ -211,3 +211,10 @@ def test_plot_names_itself_not_the_sweeps_plot_option(tmp_path, capsys):
                      overrides=[FEW_MODES], out=folder, jobs=1)
     assert cli.main(["plot", str(folder)]) == 2
     assert _error(capsys).startswith("fem-impact: error: plot: draws one or two varied paths")
+
+
+def test_numpy_whole_numbers_are_a_sample_size_and_a_seed():
+    import numpy as np
+    from fem_impact.sweeps.grid import sample_plan
+    plan = sample_plan({"bodies.striker.velocity.0": "1.0:2.0"}, np.int64(3), np.int64(1))
+    assert plan.n == 3 and type(plan.n) is int and len(plan.points) == 3

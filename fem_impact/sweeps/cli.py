@@ -85,8 +85,9 @@ def sweep_command(args) -> int:
     except SweepInterrupted as exc:
         print(f"fem-impact: {exc}", file=sys.stderr)
         return INTERRUPTED
-    except KeyboardInterrupt:               # before the first batch: nothing new stored
-        print("fem-impact: interrupted before any point was computed", file=sys.stderr)
+    except KeyboardInterrupt:               # outside the batches' own handling (a pool's start or end)
+        print(f"fem-impact: interrupted; the points stored in {out} so far are kept, and the "
+              "same command resumes from them", file=sys.stderr)
         return INTERRUPTED
     if not args.quiet:
         stored = ", ".join(str(out / name) for name in ("results.csv", "results.parquet")

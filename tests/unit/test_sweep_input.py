@@ -218,3 +218,18 @@ def test_numpy_whole_numbers_are_a_sample_size_and_a_seed():
     from fem_impact.sweeps.grid import sample_plan
     plan = sample_plan({"bodies.striker.velocity.0": "1.0:2.0"}, np.int64(3), np.int64(1))
     assert plan.n == 3 and type(plan.n) is int and len(plan.points) == 3
+
+
+def test_ctrl_c_outside_the_batches_claims_nothing_false(tmp_path, monkeypatch, capsys):
+    """A KeyboardInterrupt from a pool's start or end said "before any point was computed"
+    though results.csv held 1703 rows: it now says the stored points are kept."""
+    from fem_impact import cli
+    from fem_impact.sweeps import run
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+    monkeypatch.setattr(run, "run_sweep", interrupted)
+    out = tmp_path / "s"
+    assert cli.main(["sweep", "axial-free", "--out", str(out), "--vary", "bodies.striker.velocity.0=1.0,2.0"]) == 130
+    err = capsys.readouterr().err
+    assert "before any point" not in err and f"stored in {out} so far are kept" in err

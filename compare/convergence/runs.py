@@ -5,7 +5,9 @@ A run's key is a hash of the validated scene (every field, the overrides applied
 the code that computes it (`code_fingerprint`: the source of modal and fem_impact, the
 shipped meshes, and the numpy/scipy/scikit-fem versions), so a cached e is reused only
 for an identical scene computed by identical code. `RunCache` keeps
-the runs in one JSON file, written atomically (temp file, then replace).
+the runs in one JSON file, written atomically (temp file, then replace), with a digest of
+each record: a record that does not match its digest, and a file that is not the JSON
+object `RunCache.save` writes, are dropped when read (`read_records`) and computed again.
 """
 
 from __future__ import annotations
@@ -107,18 +109,49 @@ def scene_key(scene) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
+def record_digest(text: str) -> str:
+    """Digest of a record's JSON text (json.dumps, default separators)."""
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def read_records(path, known=()) -> dict:
+    """The records of the store at `path` that it can vouch for: {} when the file cannot be
+    read or is not {"runs": {key: record}, "digests": {key: digest}} (a file written
+    before the digests, too), and without each record that is not an object matching its
+    digest (edited, cut, replaced): the caller computes those again instead of crashing on
+    them. Keys in `known` are skipped (the caller's own records win)."""
+    if not Path(path).is_file():                  # absent; a FIFO would block the read
+        return {}
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):       # RecursionError: "[[[[..." nested deep
+        return {}
+    if not isinstance(data, dict):
+        return {}
+    runs, digests = data.get("runs"), data.get("digests")
+    if not isinstance(runs, dict) or not isinstance(digests, dict):
+        return {}
+    return {key: record for key, record in runs.items() if key not in known
+            and isinstance(record, dict) and digests.get(key) == record_digest(json.dumps(record))}
+
+
+def store_text(runs: dict) -> str:
+    """The store file: each record's JSON on one line (the text its digest is of)."""
+    texts = {str(key): json.dumps(record) for key, record in runs.items()}
+    digests = {key: record_digest(text) for key, text in texts.items()}
+    body = ",\n".join(f"{json.dumps(key)}: {text}" for key, text in texts.items())
+    return (f'{{"version": {json.dumps(_version())},\n"digests": {json.dumps(digests)},\n'
+            f'"runs": {{\n{body}\n}}}}\n')
+
+
 class RunCache:
-    """Runs by scene key, optionally backed by a JSON file (`path`); `save()` writes it."""
+    """Runs by scene key, optionally backed by a JSON file (`path`); `save()` writes it.
+    What the file holds is read through `read_records`: a file or record it cannot vouch
+    for is dropped (computed again, then overwritten on save)."""
 
     def __init__(self, path=None):
         self.path = None if path is None else Path(path)
-        self.runs = {}
-        if self.path is not None and self.path.is_file():
-            try:
-                data = json.loads(self.path.read_text())
-                self.runs = dict(data.get("runs", {}))
-            except (OSError, ValueError):
-                self.runs = {}            # unreadable cache: start afresh, overwrite on save
+        self.runs = {} if self.path is None else read_records(self.path)
 
     def get(self, key):
         return self.runs.get(key)
@@ -132,14 +165,10 @@ class RunCache:
         target = Path(path) if path is not None else self.path
         if target is None:
             return
-        if target.is_file():
-            try:
-                self.runs = {**json.loads(target.read_text()).get("runs", {}), **self.runs}
-            except (OSError, ValueError):
-                pass
+        self.runs = {**read_records(target, known=self.runs), **self.runs}
         target.parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(target) as tmp:       # never a half-written cache, Ctrl-C included
-            tmp.write_text(json.dumps({"version": _version(), "runs": self.runs}, indent=1))
+            tmp.write_text(store_text(self.runs), encoding="utf-8")
 
 
 def run_scene(scene, overrides, cache: RunCache | None = None):

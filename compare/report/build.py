@@ -9,7 +9,7 @@ OUT/runs.json (the cache of runs and artefacts: regenerating the report reuses t
 Output is written atomically: everything goes to a temporary directory beside OUT, which
 then replaces OUT, so a failed run leaves the previous report untouched (runs finished so
 far are kept in the cache, OUT/runs.json, to be reused). OUT must be absent, empty, or a
-previous report.
+previous report holding nothing else (`check_out_dir`): the report replaces it as a whole.
 
 Order: a summary (e per scene, e∞ ± error, truncation error, verdict), the contents, the
 paper's figures beside ours, continuum references, convergence in n and h, FE-vs-analytic
@@ -24,8 +24,10 @@ import os
 import shutil
 import sys
 import time
+from fnmatch import fnmatch
 from pathlib import Path
 
+from fem_impact.errors import SceneError
 from fem_impact.outputs.atomic import follow_link, temp_dir_beside
 from fem_impact.outputs.stop_signals import stop_signals_raise
 from fem_impact.compare.convergence.runs import RunCache
@@ -34,29 +36,76 @@ from fem_impact.compare.report.context import versions
 from fem_impact.compare.report.data import PAPER_SCENES, compute, report_settings, scene_data
 from fem_impact.compare.report.deps import require
 
-__all__ = ["PAPER_SCENES", "REPORT_MARKERS", "check_out_dir", "generate_report", "versions"]
+__all__ = ["PAPER_SCENES", "REPORT_FILES", "check_cache_path", "check_out_dir", "foreign_entries",
+           "generate_report", "versions"]
 
-REPORT_MARKERS = ("report.html", "report.md", "report.json", "runs.json")
+REPORT_FILES = ("report.html", "report.md", "report.json", "runs.json")
+FIGURES = "figures"                                # holds the report's PNG files only
+CACHE_TEMP = ".runs.json.*.tmp"                    # the cache's temporary file, if a run was killed
+_OURS = f"{', '.join(REPORT_FILES)}, {FIGURES}/ with PNG files"
+
+
+def _regular(path: Path) -> bool:
+    return path.is_file() and not path.is_symlink()
+
+
+def foreign_entries(folder: Path) -> list:
+    """What in `folder` the report did not write (figures/NAME for one in figures/). It
+    writes REPORT_FILES, and FIGURES/*.png together with report.md (which links them), as
+    did the reports of earlier versions; a folder holding anything else is not replaced."""
+    entries = sorted(folder.iterdir())
+    with_md = any(p.name == "report.md" and _regular(p) for p in entries)
+    foreign = []
+    for path in entries:
+        if path.name == FIGURES and with_md and path.is_dir() and not path.is_symlink():
+            foreign += [f"{FIGURES}/{p.name}" for p in sorted(path.iterdir())
+                        if not (_regular(p) and p.suffix == ".png")]
+        elif not (_regular(path) and (path.name in REPORT_FILES or fnmatch(path.name, CACHE_TEMP))):
+            foreign.append(path.name)
+    return foreign
+
+
+def _names(names, shown=5) -> str:
+    more = f" and {len(names) - shown} more" if len(names) > shown else ""
+    return ", ".join(names[:shown]) + more
 
 
 def check_out_dir(out) -> Path:
     """OUT as a Path (a symbolic link followed: the folder it points at is replaced);
-    ValueError unless it is absent, an empty directory or a previous report (never
-    overwrite anything else), with a writable parent."""
+    SceneError naming --out unless it is absent, an empty directory or a previous report
+    holding nothing else (it is replaced as a whole: never delete anything else), with a
+    writable parent."""
     out = follow_link(Path(out).expanduser())
     if out.exists():
         if not out.is_dir():
-            raise ValueError(f"{out} exists and is not a directory")
-        content = {p.name for p in out.iterdir()}
-        if content and not content & set(REPORT_MARKERS):
-            raise ValueError(f"{out} is a non-empty directory without a previous report "
-                             f"({', '.join(REPORT_MARKERS)}); choose a new or empty directory")
+            raise SceneError("--out", f"{out} exists and is not a directory")
+        try:
+            foreign = foreign_entries(out)
+        except OSError as exc:
+            raise SceneError("--out", f"cannot read the folder {out}: "
+                             f"{exc.strerror or exc}") from None
+        if foreign:
+            raise SceneError("--out", f"{out} holds {_names(foreign)}, which the report did not "
+                             "write, and the report replaces the whole folder: give a new or "
+                             f"empty folder, or one holding a previous report only ({_OURS})")
     parent = out.resolve().parent
     if not parent.is_dir():
-        raise ValueError(f"parent directory {parent} does not exist")
+        raise SceneError("--out", f"parent directory {parent} does not exist")
     if not os.access(parent, os.W_OK):
-        raise ValueError(f"parent directory {parent} is not writable")
+        raise SceneError("--out", f"parent directory {parent} is not writable")
     return out
+
+
+def check_cache_path(cache_path, out: Path):
+    """SceneError naming --cache if the cache is a file inside OUT other than OUT/runs.json:
+    the finished report replaces OUT, which would take the cache with it."""
+    if cache_path is None:
+        return
+    cache, folder = Path(os.path.realpath(Path(cache_path).expanduser())), out.resolve()
+    if folder in cache.parents and cache != folder / "runs.json":
+        raise SceneError("--cache", f"{cache_path} is inside the report folder {out}, which the "
+                         "report replaces as a whole: give a file outside it, or leave --cache "
+                         f"out to keep the cache in {out / 'runs.json'}")
 
 
 def _json_data(data, wall):
@@ -113,6 +162,7 @@ def generate_report(scenes=PAPER_SCENES, out="fem-impact-report", *, quick=False
     start = time.perf_counter()
     require()
     out = check_out_dir(out)
+    check_cache_path(cache_path, out)
     names = list(scenes) or list(PAPER_SCENES)
     for name in names:
         scene_data(name)                           # validate every scene up front
@@ -162,7 +212,9 @@ def _default(value):
 
 
 def _replace(tmp: Path, out: Path):
-    """Move the finished report into place; the old one is removed only afterwards."""
+    """Move the finished report into place; the old one is removed only afterwards, and
+    only if it still holds nothing but a report (checked again: the run takes minutes)."""
+    out = check_out_dir(out).resolve()             # resolved: `--out .` has no name to rename
     old = None
     if out.exists():
         old = out.with_name(f".{out.name}.old-{os.getpid()}")

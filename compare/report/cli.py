@@ -3,7 +3,8 @@
 Writes DIR/report.html (self-contained) and DIR/report.md (figures in DIR/figures/), plus
 report.json and the cache runs.json. Default scenes: the paper's four. Registered
 through the entry-point group "fem_impact.commands" (`register`). Bad input (unknown
-scene, unusable --out, bad --jobs) or a missing optional dependency (matplotlib, jinja2:
+scene, unusable --out such as a folder holding files the report did not write, bad
+--jobs, a --cache inside --out) or a missing optional dependency (matplotlib, jinja2:
 the `report` extra): a message naming the argument or the extra, exit code 2, before
 anything is simulated. Progress goes to stderr (nothing with -q/--quiet).
 """
@@ -29,7 +30,8 @@ def register(subparsers) -> argparse.ArgumentParser:
                         help="built-in scene names or .toml files (default: axial-free "
                              "axial-rigid transverse-free transverse-rigid)")
     parser.add_argument("--out", default=DEFAULT_OUT, metavar="DIR",
-                        help=f"output directory (default {DEFAULT_OUT}); replaced atomically")
+                        help=f"output directory (default {DEFAULT_OUT}): new, empty, or a previous "
+                             "report's holding nothing else; replaced atomically as a whole")
     parser.add_argument("--quick", action="store_true",
                         help="reduced sizes (fewer and smaller mode counts, coarser meshes): a "
                              "smoke test, not a validation")
@@ -54,6 +56,10 @@ def _error(argument, message) -> int:
     return 2
 
 
+def _scene_error(exc) -> int:
+    return _error(exc.field, str(exc)[len(exc.field) + 2:])      # without SceneError's "FIELD: "
+
+
 def run_report(args) -> int:
     """Handler of `fem-impact report`: 0 on success, 2 on bad input."""
     from fem_impact.compare.report.build import PAPER_SCENES, check_out_dir, generate_report
@@ -72,14 +78,14 @@ def run_report(args) -> int:
         return _error("missing dependency", str(exc))
     try:
         check_out_dir(args.out)
-    except ValueError as exc:
-        return _error("--out", str(exc))
+    except SceneError as exc:
+        return _scene_error(exc)
     if args.cache:
         from fem_impact.outputs.atomic import check_output_file
         try:
             check_output_file(args.cache, "--cache")
         except SceneError as exc:
-            return _error("--cache", str(exc)[len("--cache: "):])
+            return _scene_error(exc)
     scenes = list(args.scenes) or list(PAPER_SCENES)
     for name in scenes:
         try:
@@ -89,9 +95,12 @@ def run_report(args) -> int:
     command = "fem-impact report " + " ".join(sys.argv[2:] if sys.argv[1:2] == ["report"]
                                               else scenes)
     quiet = bool(getattr(args, "quiet", False))
-    paths = generate_report(scenes, args.out, quick=args.quick, jobs=args.jobs,
-                            cache_path=args.cache, reuse=not args.fresh, command=command,
-                            progress=not quiet)
+    try:
+        paths = generate_report(scenes, args.out, quick=args.quick, jobs=args.jobs,
+                                cache_path=args.cache, reuse=not args.fresh, command=command,
+                                progress=not quiet)
+    except SceneError as exc:           # --cache inside --out; --out changed during the run
+        return _scene_error(exc)
     if not quiet:
         print(f"wrote {paths['html']} and {paths['markdown']} in {paths['wall_time_s']:.1f} s")
     return 0

@@ -11,6 +11,7 @@ the run's tolerances; `fem_impact.history` then samples both parts alike.
 from __future__ import annotations
 
 import base64
+import dataclasses
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -38,11 +39,6 @@ class _Extended:
         return out
 
 
-class _ExtendedResult:
-    def __init__(self, result, trajectory):
-        self.system, self.trajectory = result.system, trajectory
-
-
 def extended_history(result, t_end: float, count: int = 600):
     """`History` of `result` on `count` uniform times in [0, t_end] (s), plus the events;
     beyond the end of the run the motion is continued without contact."""
@@ -62,7 +58,8 @@ def extended_history(result, t_end: float, count: int = 600):
         free = solution.sol
     events = [e[0] for e in traj.events if e[0] <= t_end]
     times = np.unique(np.concatenate([np.linspace(0.0, t_end, count), events]))
-    return history(_ExtendedResult(result, _Extended(traj, free, t_run)), times)
+    # the result with its trajectory continued beyond the run (everything else as it was)
+    return history(dataclasses.replace(result, trajectory=_Extended(traj, free, t_run)), times)
 
 
 _FIELDS = ("reference", "reference_velocity", "rigid_velocity", "indentation", "force", "energy")

@@ -163,7 +163,7 @@ def generate_report(scenes=PAPER_SCENES, out="fem-impact-report", *, quick=False
     require()
     out = check_out_dir(out)
     check_cache_path(cache_path, out)
-    names = list(scenes) or list(PAPER_SCENES)
+    names = list(dict.fromkeys(scenes)) or list(PAPER_SCENES)      # a scene named twice is reported once
     for name in names:
         scene_data(name)                           # validate every scene up front
     if not isinstance(progress, Progress):

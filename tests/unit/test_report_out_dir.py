@@ -125,3 +125,20 @@ def test_a_cache_inside_the_report_folder_is_refused_before_anything_runs(tmp_pa
     build.check_cache_path(out / "runs.json", out)             # the report's own cache
     build.check_cache_path(tmp_path / "cache.json", out)
     build.check_cache_path(None, out)
+
+
+def test_a_scene_named_twice_is_reported_once(tmp_path, monkeypatch):
+    """`report axial-free axial-free` computed and wrote every section twice."""
+    seen = []
+
+    class Stop(Exception):
+        pass
+
+    def compute(names, *args, **kwargs):
+        seen.append(list(names))
+        raise Stop
+    monkeypatch.setattr(build, "compute", compute)
+    with pytest.raises(Stop):
+        build.generate_report(["axial-free", "axial-rigid", "axial-free"], out=tmp_path / "r", progress=False)
+    assert seen == [["axial-free", "axial-rigid"]]
+    assert not (tmp_path / "r").exists()

@@ -137,10 +137,13 @@ def test_ctrl_c_one_line_exit_130_no_files(tmp_path):
     csv = tmp_path / "long.csv"
     # the clamped pendulum at 1000 modes, interpreted: every step re-solves the frame's
     # dense 1001² eigenproblem (docs/kernel.md §5), about a minute of steps, so the run is
-    # surely still going (a compiled loop would not see the signal until it returned)
+    # surely still going (a compiled loop would not see the signal until it returned).
+    # FEM_IMPACT_JIT=0: nothing compiled, not even the split modes' piece, whose first
+    # build would say so on stderr
     proc = subprocess.Popen(MODULE + ["run", "transverse-rigid", "--set", "bodies.beam.modes.count=1000",
                                       "--set", "solver.jit=false", "--csv", str(csv)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, preexec_fn=default_sigint,
+                            env={**os.environ, "FEM_IMPACT_JIT": "0"})
     try:
         _wait_for_numpy(proc)
         time.sleep(0.3)

@@ -214,6 +214,8 @@ def test_a_long_clamped_run_says_once_that_it_is_still_running(monkeypatch, caps
     a run shorter than the threshold prints nothing."""
     from fem_impact.solvers.kernel import relinearised
     scene = fem_impact.load_scene("transverse-rigid", ["solver.jit=false"])
+    fem_impact.simulate(scene)              # the compiled pieces it calls built (said once) or loaded
+    capsys.readouterr()
     fem_impact.simulate(scene)
     assert capsys.readouterr().err == ""
     monkeypatch.setattr(relinearised, "LONG_RUN_NOTICE_S", 0.0)

@@ -48,7 +48,6 @@ def _check_outputs(args):
 
 def _check_distinct(targets, scene):
     """Refuse an output file that is another's, or the scene file itself."""
-    import os
     from pathlib import Path
     seen = {}
     if Path(scene).is_file():
@@ -147,7 +146,8 @@ def compile_command(args) -> int:
         spent = time.process_time() - start
         print(f"modal kernel, {kind} core: {'compiled' if cold else 'loaded from the cache'} in "
               f"{spent:.{1 if spent >= 1 else 3}f} s CPU ({jit.cache_dir()})")
-    jit.prune_stale_versions()                  # done at a cold compile too; here, warm or not
+    from fem_impact.solvers.kernel.notices import prune_stale_versions
+    prune_stale_versions()                      # done at a cold compile too; here, warm or not
     return 0
 
 
@@ -270,7 +270,7 @@ def _quiet_kernel(quiet):
     """-q silences the kernel's compile lines too."""
     if not quiet:
         return contextlib.nullcontext()
-    from fem_impact.solvers.kernel.jit import quiet_announcements
+    from fem_impact.solvers.kernel.notices import quiet_announcements
     return quiet_announcements()
 
 

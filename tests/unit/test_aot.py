@@ -12,7 +12,7 @@ import sys
 import numpy as np
 import pytest
 
-from fem_impact.solvers.kernel import aot, jit
+from fem_impact.solvers.kernel import aot, jit, notices
 from fem_impact.solvers.kernel.linear import run_linear as CORE
 
 pytestmark = pytest.mark.timeout(60)
@@ -100,7 +100,7 @@ def test_the_first_compiled_run_falls_back_to_numbas_dispatcher(tmp_path, monkey
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
     monkeypatch.setattr(jit, "_COMPILED", {})
-    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    monkeypatch.setattr(notices, "_ANNOUNCED", set())
     monkeypatch.setattr(aot, "build", lambda func, args, folder, types: None)
     monkeypatch.setattr(jit, "_dispatched", lambda kind: (lambda *args: ("numba's dispatcher", args)))
     entry = jit.compiled_entry("linear")
@@ -163,7 +163,7 @@ def test_the_nonlinear_loop_built_ahead_builds_its_state_loops_after_it(tmp_path
     monkeypatch.delenv("FEM_IMPACT_AOT", raising=False)
     monkeypatch.setattr(sys, "stderr", io.StringIO())
     monkeypatch.setattr(jit, "_COMPILED", {})
-    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    monkeypatch.setattr(notices, "_ANNOUNCED", set())
     after = []
     monkeypatch.setattr(jit, "_compile_state_loops", lambda args: after.append(args))
     monkeypatch.setattr(aot, "load", lambda folder, func, types: None)
@@ -187,10 +187,10 @@ def test_the_state_loops_built_with_the_nonlinear_loop_are_not_announced_again(t
     monkeypatch.setattr(aot, "build", lambda func, args, folder, types: (lambda *a: func.__name__))
     for with_loop, lines in ((True, 1), (False, 2)):
         monkeypatch.setattr(sys, "stderr", io.StringIO())
-        monkeypatch.setattr(jit, "_ANNOUNCED", set())
+        monkeypatch.setattr(notices, "_ANNOUNCED", set())
         monkeypatch.setattr(jit, "_COMPILED", {})
         if with_loop:
-            jit._announce("nonlinear")
+            notices.announce("nonlinear")
         assert jit.compiled_function(motion.energy_rows)(1.0) == "energy_rows"
         assert jit.compiled_function(motion.momentum_rows)(1.0) == "momentum_rows"
         assert sys.stderr.getvalue().count("fem-impact: compiling") == lines
@@ -217,7 +217,7 @@ def test_a_piece_built_ahead_says_so_once_and_prunes_other_versions(tmp_path, mo
     monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
     monkeypatch.setattr(sys, "stderr", io.StringIO())
     monkeypatch.setattr(jit, "_COMPILED", {})
-    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    monkeypatch.setattr(notices, "_ANNOUNCED", set())
     stale = tmp_path / "fem-impact" / "numba" / ("e" * 16)
     stale.mkdir(parents=True)
     os.utime(stale, (0.0, 0.0))
@@ -277,16 +277,16 @@ def test_a_truncated_module_built_here_does_not_kill_the_process(tmp_path):
 
 def test_minus_q_silences_the_compile_lines(tmp_path, monkeypatch, capsys):
     """The CLI's -q: no compile line (the CLI runs its command inside
-    `jit.quiet_announcements`); without -q the same command says it once."""
+    `notices.quiet_announcements`); without -q the same command says it once."""
     from fem_impact import cli
     from fem_impact.cli import commands
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
 
     def compiling(args):
-        jit._announce("linear")
+        notices.announce("linear")
         return 0
     monkeypatch.setattr(commands, "scenes_command", compiling)
     for flags, lines in ((["-q"], 0), ([], 1)):
-        monkeypatch.setattr(jit, "_ANNOUNCED", set())
+        monkeypatch.setattr(notices, "_ANNOUNCED", set())
         assert cli.main(["scenes"] + flags) == 0
         assert capsys.readouterr().err.count("compiling the modal kernel's linear core") == lines

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from fem_impact.errors import SceneError
-from fem_impact.solvers.kernel import jit
+from fem_impact.solvers.kernel import jit, notices
 
 pytestmark = [pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed"),
               pytest.mark.timeout(60)]
@@ -22,11 +22,13 @@ def unwritable(tmp_path, monkeypatch):
     home.write_text("not a folder")
     monkeypatch.setenv("XDG_CACHE_HOME", str(home))
     monkeypatch.delenv("FEM_IMPACT_JIT", raising=False)
-    monkeypatch.setattr(jit, "_ANNOUNCED", set())
+    monkeypatch.setattr(notices, "_ANNOUNCED", set())
     monkeypatch.setattr(jit, "_COMPILED", {})
     jit._cannot_compile.cache_clear()
+    jit._unwritable.cache_clear()
     yield home
     jit._cannot_compile.cache_clear()
+    jit._unwritable.cache_clear()
 
 
 def test_a_writable_cache_folder_is_made(tmp_path, monkeypatch):

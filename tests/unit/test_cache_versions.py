@@ -85,13 +85,13 @@ def test_a_folder_that_cannot_be_removed_is_skipped(root, monkeypatch):
 
 
 def test_pruning_says_so_on_stderr(tmp_path):
-    """What a cold compile and `fem-impact compile` call (`jit.prune_stale_versions`), in a
+    """What a cold compile and `fem-impact compile` call (`notices.prune_stale_versions`), in a
     process of its own with the cache in tmp_path, at the real time."""
     env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path))
     root = tmp_path / "fem-impact" / "numba"
     root.mkdir(parents=True)
     old = [_version(root, f"{k:016x}", days_ago=30 + k, now=time.time()) for k in range(1, 6)]
-    code = "from fem_impact.solvers.kernel import jit; print(len(jit.prune_stale_versions()))"
+    code = "from fem_impact.solvers.kernel import notices; print(len(notices.prune_stale_versions()))"
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=50)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "2"              # five old versions, three kept

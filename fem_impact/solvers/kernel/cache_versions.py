@@ -1,4 +1,5 @@
-"""The compiled kernel's cache folders of other versions: which are stale, and removing them.
+"""The compiled kernel's cache folders: whether this version's can be written, and which
+of other versions' are stale, and removing them.
 
 Each version of the kernel's sources compiles into a folder of its own
 (`jit.cache_dir()`: `fem-impact/numba/STAMP/`, about 3 MB with the nonlinear loop): an
@@ -62,3 +63,16 @@ def folder_bytes(folder: Path) -> int:
         except OSError:
             pass
     return total
+
+
+def unwritable(folder: Path) -> str:
+    """Why `folder` cannot be made or written ("" if it can be), found by making it and a
+    file in it."""
+    import tempfile
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
+            pass
+    except OSError as error:
+        return f"{folder} cannot be written ({error.strerror or error})"
+    return ""

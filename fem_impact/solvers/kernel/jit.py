@@ -38,14 +38,13 @@ same compiled code, and `cache_is_warm` tells the truth about what a run will lo
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import importlib
 import os
-import sys
 from pathlib import Path
 
+from fem_impact.solvers.kernel import notices
 from fem_impact.solvers.kernel.compiling import (  # noqa: F401 - how numba compiles, re-exported for callers of jit
     ENTRY_LLVM, LLVM_INLINE_THRESHOLD, _matmul_loop, defer_blas_probe, optimised_once)
 
@@ -75,8 +74,6 @@ PIECE_SECONDS = 5
 _COMPILED = {}
 _ENABLED = []
 _WARM = set()
-_ANNOUNCED = set()
-_QUIET = []
 
 
 @functools.lru_cache(maxsize=1)
@@ -115,38 +112,28 @@ def use_compiled(setting, linear: bool) -> bool:
                          "XDG_CACHE_HOME to a writable folder, or solver.jit = \"auto\" (which runs "
                          "the kernel interpreted here)")
     if why:
-        _note_interpreted(why)
+        notices.note_interpreted(why)
     return not why
-
-
-def _note_interpreted(why):
-    if "interpreted" not in _ANNOUNCED:
-        _ANNOUNCED.add("interpreted")
-        print(f"fem-impact: the compiled kernel is not in its cache and the cache folder {why}; "
-              "this process runs the kernel interpreted (the same results, slower): set "
-              "XDG_CACHE_HOME to a writable folder to compile it once", file=sys.stderr, flush=True)
 
 
 @functools.lru_cache(maxsize=None)
 def _cannot_compile(kind, cache_home):
-    """Why entry `kind` ("piece": a piece not yet in the cache) cannot be compiled ("" if
-    it can): it is not in the cache and the cache folder cannot be written. Asked once a
-    process (per cache home: tests change it)."""
-    return "" if kind != "piece" and cache_is_warm(kind) else cache_unwritable()
+    """Why entry `kind` cannot be compiled ("" if it can): it is not in the cache and the
+    cache folder cannot be written. Asked once a process (per cache home: tests change
+    it), as a linear run asks at every call."""
+    return "" if cache_is_warm(kind) else _unwritable(cache_home)
+
+
+@functools.lru_cache(maxsize=None)
+def _unwritable(cache_home):
+    """`cache_unwritable()`, once a process per cache home."""
+    return cache_unwritable()
 
 
 def cache_unwritable() -> str:
-    """Why `cache_dir()` cannot be made or written ("" if it can be), found by making it
-    and a file in it."""
-    import tempfile
-    folder = cache_dir()
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=folder, prefix=".probe-"):
-            pass
-    except OSError as error:
-        return f"{folder} cannot be written ({error.strerror or error})"
-    return ""
+    """Why `cache_dir()` cannot be made or written ("" if it can be)."""
+    from fem_impact.solvers.kernel.cache_versions import unwritable
+    return unwritable(cache_dir())
 
 
 @functools.lru_cache(maxsize=1)
@@ -200,64 +187,6 @@ def _dispatched(kind):
     return _dispatcher(getattr(importlib.import_module(module), name))
 
 
-def _announce(kind):
-    """One line on stderr, once a process, before an entry's compile: what, why, how long
-    (the nonlinear loop's covers its state loops, compiled right after it)."""
-    if kind == "nonlinear":
-        _ANNOUNCED.update(_piece_name(*loop) for loop in STATE_LOOPS)
-    _announce_once(kind, f"{kind} core", COMPILE_SECONDS[kind], "version")
-
-
-def _announce_piece(func):
-    """The same before a piece is built (a run that calls it pauses for seconds otherwise)."""
-    name = _piece_name(func.__module__, func.__name__)
-    _announce_once(name, f"piece {name}", PIECE_SECONDS, "version and these argument types")
-
-
-def _piece_name(module, name):
-    return f"{module.rsplit('.', 1)[-1]}.{name}"
-
-
-@contextlib.contextmanager
-def quiet_announcements():
-    """No compile or pruning lines on stderr while the block runs (the CLI's -q); what is
-    wrong (a damaged module, a cache that cannot be written) is still said."""
-    _QUIET.append(True)
-    try:
-        yield
-    finally:
-        _QUIET.pop()
-
-
-def _announce_once(key, what, seconds, scope):
-    if key not in _ANNOUNCED:
-        _ANNOUNCED.add(key)
-        if not _QUIET:
-                print(f"fem-impact: compiling the modal kernel's {what} with numba, once for this {scope} "
-                  f"(about {seconds} s of CPU; later runs load it from {cache_dir()})",
-                  file=sys.stderr, flush=True)
-        _prune_once()
-
-
-def _prune_once():
-    """`prune_stale_versions` at a process's first compile into this version's folder."""
-    if "pruned" not in _ANNOUNCED:
-        _ANNOUNCED.add("pruned")
-        prune_stale_versions()
-
-
-def prune_stale_versions():
-    """Remove the cache folders of other kernel versions that have gone stale
-    (`cache_versions`), saying so in one line on stderr if there were any."""
-    from fem_impact.solvers.kernel.cache_versions import prune_other_versions
-    removed, freed = prune_other_versions(cache_dir())
-    if removed and not _QUIET:
-        print(f"fem-impact: removed {len(removed)} cache folder{'s' if len(removed) > 1 else ''} of "
-              f"other kernel versions ({freed / 1e6:.1f} MB) from {cache_dir().parent}",
-              file=sys.stderr, flush=True)
-    return removed
-
-
 class _BuiltAhead:
     """`func` (an entry of kind `kind`, or a piece: None) as the modules built ahead of time
     (`aot`), one for each set of argument types its calls bring (`aot.argument_types`:
@@ -290,7 +219,7 @@ class _BuiltAhead:
         if compiled is not None:
             return compiled, False
         if not aot.failed(folder, self.func):
-            _announce(self.kind) if self.kind else _announce_piece(self.func)
+            notices.announce(self.kind) if self.kind else notices.announce_piece(self.func)
             compiled = aot.build(self.func, args, folder, types)
             if compiled is not None:
                 return compiled, True
@@ -312,7 +241,7 @@ class _Announced:
     def __call__(self, *args):
         if self.done:
             return self.func(*args)
-        _announce(self.kind)
+        notices.announce(self.kind)
         with optimised_once(ENTRIES[self.kind][1]):
             out = call(self.func, *args)
         if self.kind == "nonlinear":
@@ -352,10 +281,10 @@ def compiled_function(func):
         return func
     key = (func.__module__, func.__name__)
     if key not in _COMPILED:
-        why = "" if piece_is_warm(*key) else _cannot_compile("piece", os.environ.get("XDG_CACHE_HOME"))
+        why = "" if piece_is_warm(*key) else _unwritable(os.environ.get("XDG_CACHE_HOME"))
         built_ahead = (key in PIECES or key in STATE_LOOPS) and ahead_of_time(func)
         if why:                             # interpreted: no cache to compile it into
-            _note_interpreted(why)
+            notices.note_interpreted(why)
             _COMPILED[key] = func
         else:
             _COMPILED[key] = _BuiltAhead(func) if built_ahead else _piece_dispatcher(func)

@@ -40,6 +40,7 @@ from fem_impact.compare.convergence import cost  # noqa: E402
 from fem_impact.solvers.kernel import jit  # noqa: E402
 
 KERNEL_ALONE = "the kernel alone (inputs prepared)"
+EVERY_FIGURE = "default, every figure read (to_dict())"
 SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid", "free-beam")
 TOLERANCE = 1e-6                        # |e − e_ref| the peers' best settings must meet
 RTOLS = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
@@ -78,10 +79,14 @@ def default_overrides(args):
     return ["solver.jit=false"] if args.interpreted else []
 
 
-def fem_call(scene, overrides):
-    """A zero-argument call of load + simulate, returning (e, steps)."""
+def fem_call(scene, overrides, every_figure=False):
+    """A zero-argument call of load + simulate, returning (e, steps); `every_figure`: the
+    result's figures that read the whole run (energy balance, conservation, ledger, warnings,
+    bodies), evaluated at their first reading, read too (`to_dict()`, all of `run --json`)."""
     def call():
         result = fem_impact.simulate(fem_impact.load_scene(scene, list(overrides)))
+        if every_figure:
+            result.to_dict()
         return result.e, result.solver["steps"]
     return call
 
@@ -197,6 +202,7 @@ def per_call(scene, args, data) -> dict:
     e_ref = reference(scene)
     calls = {"default simulate(scene)": fem_call(scene, default_overrides(args))}
     calls[KERNEL_ALONE] = kernel_alone(scene, args, calls["default simulate(scene)"]()[0])
+    calls[EVERY_FIGURE] = fem_call(scene, default_overrides(args), every_figure=True)
     calls["interpreted (solver.jit=false)"] = fem_call(scene, ["solver.jit=false"])
     if not scene.startswith("axial") and jit.numba_available() and not args.interpreted:
         # the nonlinear loop compiled (what "auto" runs after jit.enable() or once it is cached)
@@ -283,29 +289,30 @@ def targets(data) -> list:
     """Every target of issue 16 that this benchmark measures: (what, measured, limit, pass)."""
     out = []
 
-    def check(name, measured, limit, at_least, floor=None):
+    def check(name, measured, limit, at_least, beside=None):
         ok = None if measured is None else (measured >= limit if at_least else measured <= limit)
         out.append({"target": name, "measured": measured, "limit": limit,
                     "at_least": at_least, "pass": ok})
-        if floor is not None:
-            out[-1]["kernel_alone"] = floor
+        out[-1].update({k: v for k, v in (beside or {}).items() if v is not None})
 
     def speedups(scene, prefix):
-        """(peer / default, peer / the kernel alone), CPU."""
+        """(peer / default, {"kernel_alone": peer / the kernel alone, "every_figure": peer /
+        the default call with every figure read}), CPU."""
         rows = {r["name"]: r for r in data["per_call"].get(scene, {}).get("candidates", [])}
         row = next((r for name, r in rows.items() if name.startswith(prefix)), None)
         if row is None:
             return None, None
-        alone = rows.get(KERNEL_ALONE)
-        return row["ratio_to_default"], None if alone is None else row["cpu_s"] / alone["cpu_s"]
+        return row["ratio_to_default"], {key: row["cpu_s"] / rows[name]["cpu_s"] if name in rows else None
+                                         for key, name in (("kernel_alone", KERNEL_ALONE),
+                                                           ("every_figure", EVERY_FIGURE))}
 
     peers = [("Exudyn", "Exudyn best (build + solve)", 3), ("DOP853", "DOP853 rtol 1e-9", 100),
              ("hand", "hand-written model", 5)]
     per_call = [(scene, peer) for scene in ("axial-free", "axial-rigid") for peer in peers]
     per_call += [(scene, ("DOP853", "DOP853 rtol 1e-9", 30)) for scene in ("transverse-free", "transverse-rigid")]
     for scene, (prefix, peer, limit) in per_call:
-        ratio, floor = speedups(scene, prefix)
-        check(f"{scene}: {peer} / default", ratio, limit, True, floor)
+        ratio, beside = speedups(scene, prefix)
+        check(f"{scene}: {peer} / default", ratio, limit, True, beside)
     for scene, target_modes, _, limit in SCALING:
         row = data["scaling"].get(scene)
         measured = row["ratio"] if row and row["modes"][1] == target_modes else None
@@ -315,7 +322,7 @@ def targets(data) -> list:
     check("cold compile of the nonlinear loop, s CPU", proc.get("cold_compile_nonlinear_cpu_s"), 30, False)
     check("warm load, s CPU", proc.get("warm_load_cpu_s"), 0.3, False)
     run = next((r["cpu_s"] for r in data["per_call"].get("axial-free", {}).get("candidates", [])
-                if r["name"].startswith("default")), None)
+                if r["name"] == "default simulate(scene)"), None)
     whole = proc.get("whole_process_cpu_s")
     check("`fem-impact run axial-free` / (import numpy + the run)", None if run is None or whole is None
           else whole / (proc["numpy_import_cpu_s"] + run), 2, False)
@@ -330,7 +337,8 @@ def print_targets(rows, header):
         verdict = "not measured" if r["pass"] is None else "PASS" if r["pass"] else "MISS"
         sign = ">=" if r["at_least"] else "<="
         shown = "-" if r["measured"] is None else f"{r['measured']:.3g}"
-        floor = f"; the kernel alone {r['kernel_alone']:.3g}" if r.get("kernel_alone") else ""
+        floor = "".join(f"; {what} {r[key]:.3g}" for key, what in (
+            ("every_figure", "every figure read"), ("kernel_alone", "the kernel alone")) if r.get(key))
         print(f"  {verdict:<12} {r['target']:<58} {shown:>8} (target {sign} {r['limit']:g}{floor})")
     print("  not measured here: the 10^5-point sweep and the full report "
           "(benchmarks/sweep_throughput.py, `report --jobs 2 --fresh`)")

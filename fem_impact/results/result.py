@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -19,25 +21,25 @@ from fem_impact.results.rigid_equivalent import (body_momenta, energy_balance, r
 @dataclass(frozen=True, repr=False)
 class SimulationResult:
     """What `simulate` returns; `to_dict()` is all of it as plain values (`run --json`).
-    Its repr is the headline: e, the impact's figures and how the run went."""
+    Its repr is the headline: e, the impact's figures and how the run went.
+
+    e and the contacts' figures (rigid-body-equivalent velocities before and after, peak
+    force and indentation, intervals) are evaluated by `simulate`; the figures that read
+    the whole run (`bodies`, `energy`, `energy_error`, `conservation`, `warnings`,
+    `ledger`, `modes`) at their first reading, from the same run, and kept: a loop that
+    reads e only does not pay for them (docs/performance.md, "What a call costs")."""
     scene: str
     e: float
     e_reference_velocities: float
     contacts: dict                   # per contact: e, intervals, peak force ...
-    bodies: dict                     # per body: velocities before/after
-    energy: dict                     # final energy terms, J, and the initial total
-    energy_error: float
-    conservation: dict
     effects: tuple
     effects_omitted: tuple
-    modes: dict
     solver: dict
-    wall_time_s: float
+    wall_time_s: float               # the run and e, not the figures read later
     system: object = field(repr=False, compare=False)
     trajectory: object = field(repr=False, compare=False)
     impact_index: int = 0
-    warnings: tuple = ()             # reasons to distrust the result (fem_impact.results.trust)
-    ledger: dict = field(default_factory=dict)   # where the impact's energy went (loss_ledger)
+    run: object = field(default=None, repr=False, compare=False)   # what the later figures read (_Run)
 
     def __repr__(self):
         main = self.main_contact
@@ -51,6 +53,51 @@ class SimulationResult:
     @property
     def main_contact(self):
         return self.contacts[self.system.contacts[self.impact_index].name]
+
+    @cached_property
+    def bodies(self) -> dict:
+        """Per body: rigid-body-equivalent velocity [vx m/s, vy m/s, ω rad/s] before the
+        impact and after it, the reference frame's velocity after, the frame drift (rad)."""
+        return _bodies(self.system, self.run, self.main_contact)
+
+    @cached_property
+    def _energies(self):
+        """(total energy at every state J, the energy that moves at t = 0 J)."""
+        return _energy_totals(self.system, self.run)
+
+    @cached_property
+    def energy(self) -> dict:
+        """Final energy terms (J, `energy_balance`) and the initial total."""
+        return {**_final_energy(self.system, self.run), "initial_total": float(self._energies[0][0])}
+
+    @cached_property
+    def energy_error(self) -> float:
+        """Largest departure of the total energy from its start, over the energy that moves."""
+        energies, scale = self._energies
+        return float(np.max(np.abs(energies - energies[0])) / scale)
+
+    @cached_property
+    def conservation(self) -> dict:
+        """Relative drift of the momenta the scene conserves (`diagnostics.conservation`)."""
+        run = self.run
+        return diagnostics.conservation(self.system, _states(run.traj), run.loop_of)
+
+    @cached_property
+    def warnings(self) -> tuple:
+        """Reasons to distrust the result (fem_impact.results.trust)."""
+        return result_warnings(self.system, self.run.form, self.run.y_after, self.energy_error, self.contacts)
+
+    @cached_property
+    def ledger(self) -> dict:
+        """Where the impact's energy went (`loss_ledger`)."""
+        run = self.run
+        return loss_ledger(self.system, run.form, run.traj, run.y_after, run.t_after,
+                           self._energies[0][0], run.momenta_after)
+
+    @cached_property
+    def modes(self) -> dict:
+        """Per flexible body, its mode sets and their frequencies (rad/s)."""
+        return {m.name: m.mode_summary() for m in self.system.models if isinstance(m, FlexibleModel)}
 
     def to_dict(self) -> dict:
         main = self.main_contact
@@ -70,6 +117,18 @@ class SimulationResult:
         }
 
 
+class _Run(NamedTuple):
+    """What a result's later figures read of its run."""
+    form: object
+    traj: object                 # the run's own trajectory (a result's may be replaced: history)
+    y_after: np.ndarray          # the state at the last separation
+    t_after: object              # its time (s), None if the run ended in contact
+    momenta_after: list          # `body_momenta` at y_after
+    velocities: dict             # rigid-equivalent velocities by time (`_Velocities`)
+    velocities_after: list
+    loop_of: object              # the run's compiled loops over states, or None
+
+
 def _intervals(traj, k, initially):
     starts = [0.0] if initially[k] else []
     ends = []
@@ -85,7 +144,7 @@ def _state_at(traj, t):
             return y
     if t != 0.0:
         return traj.sample([t])[0]
-    return traj.state_array[0] if hasattr(traj, "state_array") else traj.states[0]
+    return traj.state_row(0) if hasattr(traj, "state_row") else traj.states[0]
 
 
 def _peaks(system, traj, k):
@@ -156,11 +215,8 @@ def _reference_normal_velocity(system, k, q_impact, q, qd):
 def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
     """Post-impact values are read at the last separation (right after the impact, as the
     rigid model needs them); the run goes on only to exclude re-contacts."""
-    # one array, read by every diagnostic
-    states = traj.state_array if hasattr(traj, "state_array") else np.asarray(traj.states)
-    y_end = states[-1]
     separations = [e for e in traj.events if e[2] < 0]
-    y_after = separations[-1][3] if separations else y_end
+    y_after = separations[-1][3] if separations else _states(traj)[-1]
     # a nonlinear scene's loops over the states: compiled when its kernel was
     loop_of = None if form.linear or not getattr(traj, "compiled", False) else traj.compiled_loop
     velocities = _Velocities(system, traj)
@@ -173,45 +229,55 @@ def summarise(system, form, traj, initially, wall_time) -> SimulationResult:
             contacts[c.name] = summary
     names = [c.name for c in system.contacts]
     main = "impact" if "impact" in contacts else next(iter(contacts))
-    t_first = contacts[main]["intervals"][0][0]
-    last = [iv[1] for iv in contacts[main]["intervals"] if iv[1] is not None]
-    q3, qd3 = system.full(_state_at(traj, last[-1])) if last else system.full(y_after)
-    drift = diagnostics.frame_drifts(system, states)
-    bodies = {name: {
-        "velocity_before": velocities[t_first][i].tolist(),
-        "velocity_after": velocities_after[i].tolist(),
-        "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
-        "frame_drift_rad": drift[name],
-    } for i, name in enumerate(system.names)}
-    # relative to the energy that moves (kinetic + strain + contact at t = 0), so the
-    # gravity potential's arbitrary origin does not scale the error
-    ledger = getattr(traj, "ledger", None)
-    energies, scale = diagnostics.energy_totals(system, form, states, ledger, loop_of,
-                                                getattr(traj, "modal_states", None))
-    final = energy_balance(system, y_end, None if ledger is None else
-                           (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
-    final["initial_total"] = float(energies[0])
-    modes = {m.name: m.mode_summary() for m in system.models if isinstance(m, FlexibleModel)}
     scene = system.scene
-    energy_error = float(np.max(np.abs(energies - energies[0])) / scale)
+    run = _Run(form, traj, y_after, separations[-1][0] if separations else None,
+               momenta_after, velocities, velocities_after, loop_of)
     return SimulationResult(
         scene=scene.name, e=contacts[main]["e"],
         e_reference_velocities=contacts[main]["e_reference_velocities"],
-        contacts=contacts, bodies=bodies, energy=final,
-        energy_error=energy_error,
-        conservation=diagnostics.conservation(system, states, loop_of),
+        contacts=contacts,
         effects=tuple(k for k, on in system.effects.items() if on),
         effects_omitted=tuple(k for k, on in system.effects.items() if system.applicable[k] and not on),
-        modes=modes,
         solver={"method": scene.solver.method, "rtol": scene.solver.rtol, "steps": traj.steps,
                 "rhs_evaluations": traj.rhs_evaluations, "compiled": bool(getattr(traj, "compiled", False)),
                 "end_reason": traj.end_reason,
                 "end_time_s": float(traj.times[-1])},
-        wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main),
-        warnings=result_warnings(system, form, y_after, energy_error, contacts),
-        ledger=loss_ledger(system, form, traj, y_after, separations[-1][0] if separations else None,
-                           energies[0], momenta_after),
-    )
+        wall_time_s=wall_time, system=system, trajectory=traj, impact_index=names.index(main), run=run)
+
+
+def _states(traj):
+    """[x, ẋ, dissipated] at every step start and the end, one array read by every
+    diagnostic."""
+    return traj.state_array if hasattr(traj, "state_array") else np.asarray(traj.states)
+
+
+def _bodies(system, run, main):
+    """`SimulationResult.bodies` of a run whose main contact's summary is `main`."""
+    t_first = main["intervals"][0][0]
+    last = [iv[1] for iv in main["intervals"] if iv[1] is not None]
+    q3, qd3 = system.full(_state_at(run.traj, last[-1])) if last else system.full(run.y_after)
+    drift = diagnostics.frame_drifts(system, _states(run.traj))
+    return {name: {
+        "velocity_before": run.velocities[t_first][i].tolist(),
+        "velocity_after": run.velocities_after[i].tolist(),
+        "reference_velocity_after": system.block(i, qd3)[:3].tolist(),
+        "frame_drift_rad": drift[name],
+    } for i, name in enumerate(system.names)}
+
+
+def _energy_totals(system, run):
+    """(total energy at every state, the energy that moves at t = 0), J: relative to the
+    latter the gravity potential's arbitrary origin does not scale the error."""
+    traj = run.traj
+    return diagnostics.energy_totals(system, run.form, _states(run.traj), getattr(traj, "ledger", None),
+                                     run.loop_of, getattr(traj, "modal_states", None))
+
+
+def _final_energy(system, run):
+    """`energy_balance` at the run's last state."""
+    ledger, form = getattr(run.traj, "ledger", None), run.form
+    return energy_balance(system, _states(run.traj)[-1], None if ledger is None else
+                          (form.law, form.law_params, ledger[1][-1], ledger[0][-1]))
 
 
 def loss_ledger(system, form, traj, y_after, t_after, initial, momenta=None):

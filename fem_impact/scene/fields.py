@@ -97,8 +97,9 @@ def check_keys(table: dict, allowed, path: str):
 
 
 def number(value, path, *, positive=False, nonnegative=False):
-    # numbers.Real: numpy's scalars too (a mapping of overrides built from arrays)
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    # numbers.Real: numpy's scalars too (a mapping of overrides built from arrays); TOML's
+    # float and int are let through first, without the ABC's slower check
+    if type(value) not in _PLAIN_NUMBERS and (isinstance(value, bool) or not isinstance(value, numbers.Real)):
         raise SceneError(path, f"must be a number, got {shown(value)}")
     try:
         value = float(value)
@@ -113,6 +114,9 @@ def number(value, path, *, positive=False, nonnegative=False):
     return value
 
 
+_PLAIN_NUMBERS = (float, int)
+
+
 def in_range(value, path, bounds, unit, why):
     """A positive number within bounds (low, high), inclusive; `why` says where the
     range comes from."""
@@ -124,7 +128,8 @@ def in_range(value, path, bounds, unit, why):
 
 
 def integer(value, path, *, minimum=1, maximum=None):
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):     # np.int64 too
+    # numbers.Integral: np.int64 too; TOML's int first, without the ABC's slower check
+    if type(value) is not int and (isinstance(value, bool) or not isinstance(value, numbers.Integral)):
         raise SceneError(path, f"must be a whole number, got {shown(value)}")
     value = int(value)
     if value < minimum:

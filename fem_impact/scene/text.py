@@ -120,9 +120,10 @@ def _parsed(text: str) -> dict:
 def _own_copy(value):
     """A copy of a parsed table: its tables and arrays new, its values (numbers, strings,
     dates: immutable) shared."""
-    if isinstance(value, dict):
+    kind = type(value)                     # tomllib's own: dict and list, never subclasses
+    if kind is dict:
         return {k: _own_copy(v) for k, v in value.items()}
-    if isinstance(value, list):
+    if kind is list:
         return [_own_copy(v) for v in value]
     return value
 

@@ -45,6 +45,10 @@ def test_benchmark_quickest_run_reports_every_figure(tmp_path):
         ["Exudyn best (build + solve)"] if "Exudyn" in " ".join(names) else []) + [
         "DOP853 rtol 1e-9", "hand-written model"]]
     assert all(t["kernel_alone"] > 0 for t in floors) and "the kernel alone" in text
+    # and the default call with every figure of the result read (evaluated at first reading)
+    full = data["per_call"]["axial-free"]["candidates"][2]
+    assert full["name"].startswith("default, every figure read") and full["e"] == default["e"]
+    assert all(t["every_figure"] > 0 for t in floors) and "every figure read" in text
     peers_within = [c for c in data["per_call"]["axial-free"]["candidates"] if c["name"] != "DOP853 rtol 1e-9"]
     assert all(c["error"] <= 1e-6 for c in peers_within)       # every peer at its best setting within 1e-6
     rows = data["accuracy"]["axial-free"]["rows"]

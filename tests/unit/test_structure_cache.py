@@ -134,8 +134,9 @@ def test_structures_are_kept_within_the_count_and_the_size_budget(monkeypatch):
 @pytest.mark.parametrize("name", ["axial-free", "transverse-free"])
 def test_a_run_starts_from_its_initial_state_exactly_and_reads_each_state_once(name, monkeypatch):
     """The first state of a kernel run is the state it started from, not its round trip
-    through the modes; so the result evaluates the bodies' momenta at three states (t = 0,
-    the last separation, the end), each once, once its structure is built."""
+    through the modes; so the result evaluates the bodies' momenta at three states, each
+    once, once its structure is built: t = 0 and the last separation for e, and the end
+    for the energy balance when a figure of the whole run is first read."""
     from fem_impact.model.bodies import FlexibleModel
     overrides = ["solver.jit=false", f"bodies.{'rod' if name.startswith('axial') else 'beam'}.modes.count=4"]
     simulate_system(build_system(fem_impact.load_scene(name, overrides)))
@@ -145,6 +146,8 @@ def test_a_run_starts_from_its_initial_state_exactly_and_reads_each_state_once(n
     monkeypatch.setattr(FlexibleModel, "momenta", lambda self, q, qd: evaluated.append(
         (q.tobytes(), qd.tobytes())) or momenta(self, q, qd))
     result = simulate_system(system)
+    assert len(evaluated) == len(set(evaluated)) == 2
+    result.to_dict()
     assert np.array_equal(result.trajectory.state_array[0], system.initial_state())
     assert np.array_equal(result.trajectory.sample([0.0])[0], system.initial_state())
     assert len(evaluated) == len(set(evaluated)) == 3

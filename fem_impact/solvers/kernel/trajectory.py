@@ -136,13 +136,23 @@ class KernelTrajectory:
 
     @cached_property
     def events(self):
+        """(t s, contact, +1 closing / −1 opening, the state row there) per switch. An event
+        ends a step, so its state is a step start's (or the end's): only those rows are
+        evaluated (`state_row`), and e needs no other state."""
         R, out = self.record, []
         for t, k, d in self._events:
             j = int(np.searchsorted(R.t0, t, side="left"))
             if not (j < self.steps and R.t0[j] == t):
                 j = self.steps
-            out.append((float(t), int(k), int(d), self.state_array[j].copy()))
+            out.append((float(t), int(k), int(d), self.state_row(j)))
         return out
+
+    def state_row(self, j):
+        """[x, ẋ, dissipated] at the start of step j (j = steps: the end): the row of
+        `state_array`, evaluated alone (equal to round-off: one state's product, not all
+        states' at once)."""
+        dissipated = self.record.damping[j] if j < self.steps else self.damping_end
+        return np.append(self._start(j), dissipated)
 
     def sample(self, t):
         t = np.atleast_1d(np.asarray(t, float))

@@ -1,0 +1,65 @@
+"""The figures a result evaluates at their first reading (energy balance, conservation,
+ledger, warnings, bodies, modes) are those of its own run, whenever they are read, and
+a loop that reads e only does not evaluate them (docs/performance.md, "What a call costs").
+
+Interpreted kernel (`solver.jit=false`): nothing compiles, and the figures do not depend
+on the path. Equality is exact: the same run's figures from the same arrays."""
+
+import dataclasses
+
+import pytest
+
+import fem_impact
+from fem_impact.results import diagnostics
+
+pytestmark = pytest.mark.timeout(60)
+LATER = ("bodies", "energy", "energy_error", "conservation", "warnings", "ledger", "modes")
+
+
+def run(name, *overrides):
+    return fem_impact.simulate(fem_impact.load_scene(name, ["solver.jit=false", *overrides]))
+
+
+def figures(result):
+    out = result.to_dict()
+    out.pop("wall_time_s")
+    return out
+
+
+@pytest.mark.parametrize("name, others", [
+    ("axial-free", ["bodies.striker.velocity=[1.0, 0.0]", "bodies.striker.velocity=[3.0, 0.0]"]),
+    ("transverse-free", ["bodies.beam.angular_velocity=8.0", "bodies.beam.angular_velocity=12.0"])])
+def test_figures_read_after_other_runs_are_those_of_their_own_run(name, others):
+    """Other runs of the same structure in between (they share its caches) change nothing
+    that a result reads later."""
+    at_once = figures(run(name))
+    later = run(name)
+    for other in others:
+        assert figures(run(name, other))["e"] != at_once["e"]
+    assert figures(later) == at_once
+
+
+def test_a_loop_reading_e_evaluates_no_figure_of_the_whole_run(monkeypatch):
+    def refuse(*args, **kwargs):
+        raise AssertionError("a figure of the whole run was evaluated")
+    for function in ("energy_totals", "conservation", "frame_drifts"):
+        monkeypatch.setattr(diagnostics, function, refuse)
+    result = run("axial-free")
+    assert 0.5 < result.e < 0.7 and result.main_contact["peak_force_N"] > 0
+    with pytest.raises(AssertionError, match="whole run"):
+        result.energy_error
+
+
+def test_each_figure_is_evaluated_once_and_kept():
+    result = run("axial-free")
+    for name in LATER:
+        assert getattr(result, name) is getattr(result, name), name
+
+
+def test_a_result_with_another_trajectory_keeps_its_run_figures():
+    """`compare.report.history` replaces the trajectory (extended past the run's end): the
+    figures are still those of the run."""
+    result = run("axial-free")
+    other = run("axial-free", "bodies.striker.velocity=[3.0, 0.0]")
+    replaced = dataclasses.replace(result, trajectory=other.trajectory)
+    assert figures(replaced) == figures(result)

@@ -99,7 +99,10 @@ class SimulationResult:
         """Per flexible body, its mode sets and their frequencies (rad/s)."""
         return {m.name: m.mode_summary() for m in self.system.models if isinstance(m, FlexibleModel)}
 
-    def to_dict(self) -> dict:
+    def headline(self) -> dict:
+        """The scalars `to_dict` starts with: e (both ways), the main contact's impacts,
+        duration (s), peak force (N) and indentation (m), the energy error; of the figures
+        of the whole run it evaluates the energy totals only (a sweep's row)."""
         main = self.main_contact
         return {
             "scene": self.scene, "e": self.e,
@@ -109,6 +112,11 @@ class SimulationResult:
             "peak_force_N": main["peak_force_N"],
             "peak_indentation_m": main["peak_indentation_m"],
             "energy_error": self.energy_error,
+        }
+
+    def to_dict(self) -> dict:
+        return {
+            **self.headline(),
             "energy": self.energy, "conservation": self.conservation,
             "effects": list(self.effects), "effects_omitted": list(self.effects_omitted),
             "modes": self.modes, "bodies": self.bodies, "contacts": self.contacts,

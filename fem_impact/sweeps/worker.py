@@ -43,11 +43,11 @@ def simulate_point(base: BaseScene, paths, values) -> dict:
         return failed_row(str(exc))
     except Exception as exc:          # a solver failure must not stop the other points
         return failed_row(f"{type(exc).__name__}: {exc}")
-    data = result.to_dict()
+    data = {**result.headline(), "wall_time_s": result.wall_time_s}   # not the figures a row omits
     row = {key: None if data[key] is None else float(data[key]) for key in RESULT_FIELDS}
     row["impacts"] = int(data["impacts"])
     row["status"] = "ok"
-    row["message"] = "; ".join(data.get("warnings", ()))
+    row["message"] = "; ".join(result.warnings)
     return row
 
 

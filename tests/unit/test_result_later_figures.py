@@ -63,3 +63,23 @@ def test_a_result_with_another_trajectory_keeps_its_run_figures():
     other = run("axial-free", "bodies.striker.velocity=[3.0, 0.0]")
     replaced = dataclasses.replace(result, trajectory=other.trajectory)
     assert figures(replaced) == figures(result)
+
+
+def test_a_sweep_row_is_the_run_json_headline_and_evaluates_no_other_figure(monkeypatch):
+    """A sweep's row (results.csv) holds what `run --json` reports for its columns and its
+    warnings; it reads the energy totals (the energy error) but not the ledger, the final
+    energy terms, the conservation check or the bodies' figures."""
+    from fem_impact.results import result as result_module
+    from fem_impact.scene.text import read_scene_table
+    from fem_impact.sweeps.worker import RESULT_FIELDS, BaseScene, simulate_point
+    table, source = read_scene_table("axial-free")
+    base = BaseScene({**table, "solver": {**table.get("solver", {}), "jit": False}}, source, "axial-free")
+    point = ["bodies.striker.velocity"], [[1.5, 0.0]]
+    want = run("axial-free", "bodies.striker.velocity=[1.5, 0.0]").to_dict()
+    for name in ("loss_ledger", "_final_energy", "_bodies"):
+        monkeypatch.setattr(result_module, name, lambda *args: pytest.fail("a figure the row omits"))
+    monkeypatch.setattr(diagnostics, "conservation", lambda *args: pytest.fail("a figure the row omits"))
+    row = simulate_point(base, *point)
+    assert row["status"] == "ok" and row["message"] == "; ".join(want["warnings"])
+    assert {k: row[k] for k in RESULT_FIELDS if k != "wall_time_s"} == {
+        k: want[k] for k in RESULT_FIELDS if k != "wall_time_s"}

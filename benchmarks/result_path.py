@@ -2,17 +2,19 @@
 
     python benchmarks/result_path.py [--repeats 5] [--scenes axial-free ...]
 
-Per built-in scene at its defaults, the CPU time (ms, `time.process_time`) of each stage of
-`fem_impact.simulation.simulate_system` run alone on the same inputs: build_system,
+Per built-in scene at its defaults, the CPU time (ms, `time.process_time`) of each stage
+of `fem_impact.simulation.simulate_system` run alone on the same inputs: build_system,
 time_scales, the cost checks (cost_floor, check_cost, initial_contacts), build_form, the
-kernel (`_integrate`), summarise (e, velocities, contact figures, energy balance,
-diagnostics, ledger, warnings), and the whole `simulate(scene)`; then the whole call of a
-scene whose structure is new (`build_system` keeps the structures of recent scenes, keyed
-on all but their velocities, and what depends on a structure only is built once for it:
-in the stages above it is found built, as in a loop over `simulate` or a sweep over
+kernel (`_integrate`), summarise (e and the contacts' figures: a result evaluates the
+figures that read the whole run at their first reading), the whole `simulate(scene)` and
+the same with every figure read (`to_dict()`, all of `run --json`); then the whole call of
+a scene whose structure is new (`build_system` keeps the structures of recent scenes,
+keyed on all but their velocities, and what depends on a structure only is built once for
+it: in the stages above it is found built, as in a loop over `simulate` or a sweep over
 velocities; "simulate, new structure" forgets them first, as a study over mode counts
-meets them). Best of alternating rounds (compare.convergence.cost.alternating), BLAS
-pinned to one thread. The first call compiles or loads the kernel; it is not timed.
+meets them); and `load_scene` of the scene by name, which a call by name adds. Best of
+alternating rounds (compare.convergence.cost.alternating), BLAS pinned to one thread. The
+first call compiles or loads the kernel; it is not timed.
 """
 
 from __future__ import annotations
@@ -62,7 +64,9 @@ def stages(scene):
         "kernel": lambda: sim._integrate(system, form, solver, initially, t_end, speed, duration),
         "summarise": summary,
         "simulate": lambda: fem_impact.simulate(scene),
+        "simulate, every figure read": lambda: fem_impact.simulate(scene).to_dict(),
         "simulate, new structure": lambda: (system_module._STRUCTURES.clear(), fem_impact.simulate(scene)),
+        "load_scene": lambda: fem_impact.load_scene(scene.name),
     }, traj.steps
 
 
@@ -78,8 +82,8 @@ def main(argv=None):
             calls, steps = stages(scene)
             best = {k: t.cpu * 1e3 for k, t in alternating(calls, args.repeats, 0.05).items()}
             print(f"{name} ({steps} steps): CPU ms per call, best of {args.repeats} alternating rounds")
-            for stage in ("build_system", "time_scales", "checks", "build_form", "kernel",
-                          "summarise", "simulate", "simulate, new structure"):
+            for stage in ("load_scene", "build_system", "time_scales", "checks", "build_form", "kernel",
+                          "summarise", "simulate", "simulate, every figure read", "simulate, new structure"):
                 print(f"  {stage:<14} {best[stage]:9.3f}")
             rest = best["simulate"] - best["kernel"]
             print(f"  {'not kernel':<14} {rest:9.3f}  ({rest / best['simulate']:.0%} of simulate)")

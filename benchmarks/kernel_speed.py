@@ -100,6 +100,11 @@ def reference(scene, modes=None):
 def process_costs(args, repeats) -> dict:
     """Cold compile, warm load and whole process, each the CPU of a fresh child process."""
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    # the processes as an installed package runs them, its modules byte-compiled (pip compiles
+    # them at install; a checkout's are written at their first import): where
+    # PYTHONDONTWRITEBYTECODE forbids that (this machine sets it), every child compiled each
+    # module changed since its .pyc from source, ~2 ms a module (the first child writes them)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
     # solver.jit=true: "auto" runs a nonlinear scene interpreted while its loop is not cached
     run_nonlinear = [sys.executable, "-c", "import fem_impact; fem_impact.simulate("

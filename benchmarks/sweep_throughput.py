@@ -6,7 +6,9 @@ The scene is axial-free with `--modes` free–free modes; the sweep varies the s
 velocity over linspace(0.5, 5, points) m/s. Rows, all measured in this run, BLAS pinned
 to one thread everywhere (threadpoolctl):
 
-  bare simulate loop       the scenes built beforehand, then simulate() one after another
+  bare simulate loop       the scenes built beforehand, then simulate() one after another,
+                           each result's figures that a sweep's row holds read (`headline()`,
+                           `warnings`: a result evaluates them at their first reading)
   sweep --jobs 1           the sweep in this process (results.csv written, fsync'ed)
   sweep --jobs 2           two local worker processes
   sweep --scheduler local  a Dask LocalCluster of two one-thread workers
@@ -66,7 +68,8 @@ def bare_loop(values, modes):
     with threadpool_limits(limits=1):
         wall, cpu = time.perf_counter(), cpu_seconds()
         for scene in scenes:
-            fem_impact.simulate(scene)
+            result = fem_impact.simulate(scene)
+            result.headline(), result.warnings      # what a sweep's row reads of it
         return time.perf_counter() - wall, cpu_seconds() - cpu
 
 

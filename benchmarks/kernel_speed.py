@@ -103,7 +103,8 @@ def process_costs(args, repeats) -> dict:
     # the processes as an installed package runs them, its modules byte-compiled (pip compiles
     # them at install; a checkout's are written at their first import): where
     # PYTHONDONTWRITEBYTECODE forbids that (this machine sets it), every child compiled each
-    # module changed since its .pyc from source, ~2 ms a module (the first child writes them)
+    # module changed since its .pyc from source (five such modules: about 2 ms of a 0.38 s
+    # `run axial-free`, best of 6; the first child writes them)
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     run = [sys.executable, "-c", "import fem_impact; fem_impact.simulate('axial-free')"]
     # solver.jit=true: "auto" runs a nonlinear scene interpreted while its loop is not cached

@@ -14,11 +14,18 @@ from fem_impact.errors import SceneError
 pytestmark = pytest.mark.timeout(60)
 
 
+# how the report's files begin (as the report has written them since 2026-12-15)
+WRITTEN = {"report.html": f"<!DOCTYPE html>\n<html>\n<head>\n<title>{build.TITLE}</title>",
+           "report.md": f"# {build.TITLE} (quick)\n\nScenes: axial-free.",
+           "report.json": '{\n "command": "fem-impact report", "scenes": []}',
+           "runs.json": '{"version": "0.3.0",\n"digests": {},\n"runs": {\n\n}}\n'}
+
+
 def _report(folder, extra=()):
     """A folder laid out like a finished report (as earlier versions wrote it, too)."""
     folder.mkdir()
     for name in build.REPORT_FILES:
-        (folder / name).write_text("{}")
+        (folder / name).write_text(WRITTEN[name])
     (folder / "figures").mkdir()
     (folder / "figures" / "force.png").write_bytes(b"\x89PNG")
     for name in extra:
@@ -64,6 +71,36 @@ def test_a_folder_with_anything_the_report_did_not_write_is_refused(tmp_path, ma
     assert info.value.field == "--out" and named in str(info.value)
 
 
+@pytest.mark.parametrize("name, mine", [
+    ("report.json", '{"title": "my own report", "pages": 3}'),
+    ("report.json", "not JSON at all"),
+    ("report.md", "# Weekly report\n"),
+    ("report.html", "<html><title>Q3 report</title></html>"),
+    ("runs.json", '{"runs": 5, "athlete": "me"}'),
+    ("runs.json", "[]"),
+])
+def test_a_users_own_file_of_a_reports_name_is_not_taken_for_the_reports(tmp_path, name, mine):
+    """A folder holding only `report.json` (say) of the user's own was taken for a previous
+    report and replaced as a whole: the file must read as the report writes it."""
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / name).write_text(mine)
+    with pytest.raises(SceneError) as info:
+        build.check_out_dir(folder)
+    assert info.value.field == "--out" and f"holds {name}," in str(info.value)
+    assert (folder / name).read_text() == mine
+
+
+def test_each_file_of_a_previous_report_is_recognised_alone(tmp_path):
+    """A run stopped before the swap leaves runs.json alone; any one of the files, as the
+    report writes it, is a previous report's."""
+    for name, text in WRITTEN.items():
+        folder = tmp_path / name.replace(".", "-")
+        folder.mkdir()
+        (folder / name).write_text(text)
+        assert build.check_out_dir(folder) == folder
+
+
 def test_links_and_figures_without_a_report_are_not_taken_for_the_reports(tmp_path):
     mine = tmp_path / "mine.json"
     mine.write_text("{}")
@@ -100,7 +137,7 @@ def test_the_swap_refuses_when_a_user_file_appeared_during_the_run(tmp_path):
     with pytest.raises(SceneError, match="draft.txt"):
         build._replace(new, out)
     assert (out / "draft.txt").read_text() == "written while the report ran"
-    assert (out / "report.html").read_text() == "{}"
+    assert (out / "report.html").read_text() == WRITTEN["report.html"]
 
 
 def test_the_swap_replaces_a_previous_report_and_leaves_nothing_beside_it(tmp_path, monkeypatch):

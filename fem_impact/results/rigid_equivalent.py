@@ -24,11 +24,13 @@ def body_momenta(system, q, qd):
     the momentum totals; the arrays returned are shared, not to be changed."""
     key = (q.tobytes(), qd.tobytes())
     known = system.state_values
-    if key not in known:
+    momenta = known.get(key)
+    if momenta is None:         # kept, and returned as computed: another thread may clear the store
+        momenta = [m.momenta(system.block(i, q), system.block(i, qd)) for i, m in enumerate(system.models)]
         if len(known) >= STATES_KEPT:
             known.clear()
-        known[key] = [m.momenta(system.block(i, q), system.block(i, qd)) for i, m in enumerate(system.models)]
-    return known[key]
+        known[key] = momenta
+    return momenta
 
 
 STATES_KEPT = 16

@@ -83,3 +83,16 @@ def test_a_sweep_row_is_the_run_json_headline_and_evaluates_no_other_figure(monk
     assert row["status"] == "ok" and row["message"] == "; ".join(want["warnings"])
     assert {k: row[k] for k in RESULT_FIELDS if k != "wall_time_s"} == {
         k: want[k] for k in RESULT_FIELDS if k != "wall_time_s"}
+
+
+def test_figures_read_from_several_threads_are_those_read_in_turn():
+    """Results of one structure share its stores (the bodies' momenta by state among them),
+    and their figures may be read from any thread: four threads reading eight results'
+    figures at once get what reading them in turn gives."""
+    from concurrent.futures import ThreadPoolExecutor
+    overrides = [f"bodies.striker.velocity=[{v}, 0.0]" for v in (1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5)]
+    in_turn = [figures(run("axial-free", o)) for o in overrides]
+    results = [run("axial-free", o) for o in overrides]
+    with ThreadPoolExecutor(4) as pool:
+        at_once = list(pool.map(figures, results))
+    assert at_once == in_turn

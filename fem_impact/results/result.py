@@ -115,6 +115,8 @@ class SimulationResult:
         }
 
     def to_dict(self) -> dict:
+        """All of the result as plain Python values (`run --json`; keys: docs/results.md),
+        every figure of the whole run evaluated if it was not yet."""
         return {
             **self.headline(),
             "energy": self.energy, "conservation": self.conservation,

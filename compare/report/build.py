@@ -77,16 +77,24 @@ def _written_by_report(path: Path) -> bool:
     has since 2026-12-15): the page and the Markdown under the report's title, report.json
     an object with the command and the scenes, runs.json the run cache's object."""
     try:
-        if path.name in ("report.html", "report.md"):
-            with path.open("rb") as f:
-                head = f.read(4096).decode("utf-8", "replace")
-            return (f"<title>{TITLE}" in head) if path.name == "report.html" else head.startswith(f"# {TITLE}")
+        if path.name == "report.html":
+            return f"<title>{TITLE}" in _head(path)
+        if path.name == "report.md":
+            return _head(path).startswith(f"# {TITLE}")
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError, RecursionError):       # unreadable: not known to be ours
         return False
     if not isinstance(data, dict):
         return False
-    return {"command", "scenes"} <= set(data) if path.name == "report.json" else set(data) <= CACHE_KEYS
+    if path.name == "report.json":
+        return {"command", "scenes"} <= set(data)
+    return set(data) <= CACHE_KEYS                      # runs.json
+
+
+def _head(path: Path) -> str:
+    """The first 4 kB of a text file (a report's page may be megabytes of figures)."""
+    with path.open("rb") as f:
+        return f.read(4096).decode("utf-8", "replace")
 
 
 def _names(names, shown=5) -> str:

@@ -279,7 +279,7 @@ def _energy_totals(system, run):
     """(total energy at every state, the energy that moves at t = 0), J: relative to the
     latter the gravity potential's arbitrary origin does not scale the error."""
     traj = run.traj
-    return diagnostics.energy_totals(system, run.form, _states(run.traj), getattr(traj, "ledger", None),
+    return diagnostics.energy_totals(system, run.form, _states(traj), getattr(traj, "ledger", None),
                                      run.loop_of, getattr(traj, "modal_states", None))
 
 

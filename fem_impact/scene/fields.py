@@ -96,6 +96,9 @@ def check_keys(table: dict, allowed, path: str):
                              f"{', '.join(sorted(allowed))}")
 
 
+_PLAIN_NUMBERS = (float, int)
+
+
 def number(value, path, *, positive=False, nonnegative=False):
     # numbers.Real: numpy's scalars too (a mapping of overrides built from arrays); TOML's
     # float and int are let through first, without the ABC's slower check
@@ -112,9 +115,6 @@ def number(value, path, *, positive=False, nonnegative=False):
     if nonnegative and value < 0:
         raise SceneError(path, f"must not be negative, got {value}")
     return value
-
-
-_PLAIN_NUMBERS = (float, int)
 
 
 def in_range(value, path, bounds, unit, why):

@@ -66,3 +66,52 @@ def test_taylor_terms_as_needed_give_the_responses_of_all_terms(monkeypatch):
             for a, b in zip(got, full):
                 assert np.abs(a - b).max() <= 1e-15 * np.abs(b).max(), (wh, zeta)
     assert osc.taylor_terms(0.04) <= 12 < osc.TAYLOR_TERMS == osc.taylor_terms(1.0)
+
+
+@pytest.mark.timeout(30)
+def test_responses_at_the_nodes_equal_those_at_each_point_alone():
+    """At the kernel's points (`basis.POINTS`: 0, 1, ½ and the mirror pair s, 1 − s) the
+    free oscillation's cos and sin come from s = 1 and the mirror point (angle subtraction,
+    `point_oscillations`) instead of their own calls: the responses equal those computed
+    one point at a time, to round-off (1e-13 of each monomial's largest response: a few
+    ulp of cos and sin, times the particular solution's size 1/ω̂², against responses of
+    size 1/ω̂² too), over both forms, damped or not."""
+    from fem_impact.solvers.kernel.basis import POINTS
+    for h in (1e-7, 1e-6, 1e-5, 1e-4):
+        together = osc.monomial_responses(W, Z, h, POINTS, 4)
+        for i, s in enumerate(POINTS):
+            alone = osc.monomial_responses(W, Z, h, np.array([s]), 4)
+            for a, b in zip(together, alone):
+                scale = np.abs(a).max(axis=1, keepdims=True)         # per monomial and mode
+                assert np.all(np.abs(a[:, i:i + 1] - b) <= 1e-13 * scale), (h, s)
+
+
+@pytest.mark.timeout(30)
+def test_basis_free_motion_coefficients_are_the_oscillators_own():
+    """`basis.fill_slot`'s free-motion coefficients at the points after the first (A, B:
+    η(τ) = A η₀ + B (η̇₀ + ζωη₀) for the undamped part) read the responses' cos and sin:
+    they equal e^(−ζωτ) cos ω_d τ and e^(−ζωτ) sin(ω_d τ)/ω_d (τ for a rigid mode) to 1e-14
+    (round-off of an angle up to ω̂ ≈ 10 rad), in both forms and with the midpoint."""
+    from fem_impact.solvers.kernel import basis
+    N, K = W.size, 1
+    beta, rigid, g = np.ones((K, N)), W == 0.0, np.zeros(N)
+    for h in (1e-7, 1e-5):
+        for midpoint in (False, True):
+            A, B = np.full((4, N), np.nan), np.full((4, N), np.nan)
+            slots = [np.empty(shape) for shape in ((4, 5, N), (4, 5, N))]
+            RE, REV, RQ, RQV = (np.empty(N) for _ in range(4))
+            H_, HV = np.empty((3 * K, 3 * K)), np.empty((3 * K, 3 * K))
+            H0, HV0 = np.empty((3 * K, K)), np.empty((3 * K, K))
+            G, GV = np.empty((K, 3)), np.empty((K, 3))
+            HE, HEV, HER = np.empty((K, K)), np.empty((K, K)), np.empty((K, K))
+            basis.fill_slot(W, Z, rigid, beta, g, h, *slots, A, B, RE, REV, RQ, RQV, H_, HV, H0, HV0,
+                            G, GV, HE, HEV, HER, np.empty(N), np.empty(N), np.empty((5, 5, N)),
+                            np.empty((5, 5, N)), osc.new_work(), midpoint)
+            points = (basis.POINTS if midpoint else basis.NODES)[1:]
+            tau = points[:, None] * h
+            wd = W * np.sqrt(1.0 - Z * Z)
+            decay = np.exp(-Z * W * tau)
+            sinc = np.where(wd > 0.0, np.sin(wd * tau) / np.where(wd > 0.0, wd, 1.0), tau)
+            n = points.size
+            np.testing.assert_allclose(A[:n], decay * np.cos(wd * tau), rtol=0, atol=1e-14)
+            np.testing.assert_allclose(B[:n] / h, decay * sinc / h, rtol=0, atol=1e-14)

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import numpy as np
 
-from fem_impact.solvers.kernel.oscillators import monomial_responses_into
+from fem_impact.solvers.kernel.oscillators import mode_responses, point_oscillation, point_oscillations
 
 _ROOT5 = 1.0 / math.sqrt(5.0)
 NODES = np.array([0.0, 0.5 * (1.0 - _ROOT5), 0.5 * (1.0 + _ROOT5), 1.0])
@@ -77,8 +77,10 @@ def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H,
     midpoint's entries (RL[:, 4], A[3], B[3], RQ, RQV) are left as they are."""
     N, nc = w.shape[0], beta.shape[0]
     points = POINTS if midpoint else NODES
-    monomial_responses_into(w, z, h, points, 5 if midpoint else 4, D, V, work)
     for j in range(N):
+        # the free motion's coefficients below share the responses' cos and sin at the points
+        if not mode_responses(w[j], z[j], h, points, 5 if midpoint else 4, D, V, j, work):
+            point_oscillations(w[j] * h, z[j], points, work)
         for i in range(points.shape[0]):
             for m in range(4):
                 acc, acc_v = 0.0, 0.0
@@ -99,10 +101,9 @@ def fill_slot(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H,
             RQ[j], RQV[j] = rq, rqv
         wd = w[j] * math.sqrt(1.0 - z[j] * z[j])
         for i in range(points.shape[0] - 1):
-            tau = POINTS[i + 1] * h
-            decay = math.exp(-z[j] * w[j] * tau)
-            A[i, j] = decay * math.cos(wd * tau)
-            B[i, j] = decay * (math.sin(wd * tau) / wd if wd > 0.0 else tau)
+            decay, co, si = point_oscillation(points, i + 1, w[j] * h, z[j], work)
+            A[i, j] = decay * co
+            B[i, j] = decay * (si / wd if wd > 0.0 else POINTS[i + 1] * h)
         total_end, total_end_v = 0.0, 0.0
         for m in range(4):
             total_end += RL[m, 3, j]

@@ -28,6 +28,11 @@ TAYLOR_LIMIT = 1.0          # ω̂ = ωh at or below which the Taylor form is us
 TAYLOR_TERMS = 20           # the most terms: 1/20! < 1e-18, round-off for ω̂ ≤ 1
 TAYLOR_TAIL = 1e-18         # the first omitted term, relative to the leading one
 MAX_DEGREE = 4              # monomials s^0..s^4 (the quartic of the midpoint check)
+OSCILLATION = MAX_DEGREE + 5    # `mode_responses`' work rows from here: the free oscillation at the points
+POINT_SLOTS = MAX_DEGREE + 1    # the points whose free oscillation those rows hold (the kernel's five)
+RATES = MAX_DEGREE + 1      # its work columns from here: the Taylor coefficients of the rates
+# 1/((k + 2)(k + 1)) of the Taylor recurrence: a product, not a division, in its serial chain
+RECIPROCAL_PAIRS = 1.0 / ((np.arange(TAYLOR_TERMS + 1) + 2.0) * (np.arange(TAYLOR_TERMS + 1) + 1.0))
 
 
 def free_mode(w, z, eta, vel, tau):
@@ -70,19 +75,22 @@ def taylor_terms(wh):
 def taylor_coefficients(wh, zeta, P, a):
     """a[k, p]: Taylor coefficients in s of the response to s^p, p < P, of one mode with
     ω̂ = wh ≤ 1 (the recurrence of the ODE; a has TAYLOR_TERMS + 3 rows), up to
-    k = `taylor_terms(wh)` + 2, which it returns."""
+    k = `taylor_terms(wh)` + 2, which it returns; a[k, RATES + p] = k a[k, p], those of its
+    rate (in s^(k−1))."""
     damping, stiffness = 2.0 * zeta * wh, wh * wh
     for p in range(P):
-        a[0, p] = 0.0
-        a[1, p] = 0.0
+        a[0, p], a[1, p] = 0.0, 0.0
+        a[0, RATES + p], a[1, RATES + p] = 0.0, 0.0
     terms = taylor_terms(wh)
     for k in range(terms + 1):
         for p in range(P):
             rhs = -(damping * (k + 1)) * a[k + 1, p] - stiffness * a[k, p]
             if k == p:
                 rhs += 1.0
-            a[k + 2, p] = rhs / ((k + 2) * (k + 1))
+            a[k + 2, p] = rhs * RECIPROCAL_PAIRS[k]
+            a[k + 2, RATES + p] = (k + 2) * a[k + 2, p]
     return terms
+
 
 
 def particular_coefficients(wh, zeta, P, c, AB):
@@ -103,10 +111,49 @@ def particular_coefficients(wh, zeta, P, c, AB):
         AB[1, p] = (-c[1, p] + zeta * wh * AB[0, p]) / wd
 
 
+def point_oscillations(wh, zeta, s_points, work):
+    """The free oscillation of one mode (ω̂ = wh, ζ) at the points s_points (s = τ/h):
+    e^(−ζω̂s), cos ω̂_d s and sin ω̂_d s into work[OSCILLATION + 0, 1, 2][i] for the first
+    POINT_SLOTS points (the kernel's five, `basis.POINTS`), read by `point_oscillation`.
+    A point at 0 or 1, or the mirror 1 − s of an earlier point (the collocation nodes), costs
+    no cos or sin: the angle's difference from s = 1; only the others call cos and sin."""
+    alpha = zeta * wh
+    wd = wh * math.sqrt(1.0 - zeta * zeta)
+    c1, n1 = math.cos(wd), math.sin(wd)
+    for i in range(min(s_points.shape[0], POINT_SLOTS)):
+        s = s_points[i]
+        mirror = -1
+        for m in range(i):
+            if s_points[m] == 1.0 - s:
+                mirror = m
+        if s == 0.0:
+            co, si = 1.0, 0.0
+        elif s == 1.0:
+            co, si = c1, n1
+        elif mirror >= 0:
+            cm, nm = work[OSCILLATION + 1, mirror], work[OSCILLATION + 2, mirror]
+            co, si = c1 * cm + n1 * nm, n1 * cm - c1 * nm
+        else:
+            co, si = math.cos(wd * s), math.sin(wd * s)
+        work[OSCILLATION, i] = math.exp(-alpha * s) if alpha > 0.0 else 1.0
+        work[OSCILLATION + 1, i], work[OSCILLATION + 2, i] = co, si
+
+
+def point_oscillation(s_points, i, wh, zeta, work):
+    """(e^(−ζω̂s), cos ω̂_d s, sin ω̂_d s) at point i: from `point_oscillations` where it
+    holds them, else computed."""
+    if i < POINT_SLOTS:
+        return work[OSCILLATION, i], work[OSCILLATION + 1, i], work[OSCILLATION + 2, i]
+    s = s_points[i]
+    wd = wh * math.sqrt(1.0 - zeta * zeta)
+    return math.exp(-zeta * wh * s), math.cos(wd * s), math.sin(wd * s)
+
+
 def mode_responses(w, z, h, s_points, P, D, V, j, work):
     """Responses of mode j (ω rad/s, ζ) to unit forcing (τ/h)^p, p < P, at s = τ/h in
     s_points, written into D[p, i, j] (m per unit forcing) and V[p, i, j] (m/s); `work` is
-    scratch of shape (TAYLOR_TERMS + 3, MAX_DEGREE + 1)."""
+    scratch of shape (TAYLOR_TERMS + 3, MAX_DEGREE + 1). Above TAYLOR_LIMIT it leaves the
+    free oscillation at the points in `work` (`point_oscillations`) and returns True."""
     wh = w * h
     if wh <= TAYLOR_LIMIT:
         K = taylor_coefficients(wh, z, P, work)
@@ -117,24 +164,24 @@ def mode_responses(w, z, h, s_points, P, D, V, j, work):
                     D[p, i, j], V[p, i, j] = 0.0, 0.0
                     continue
                 x = work[K + 2, p]
-                dx = (K + 2) * work[K + 2, p]
+                dx = work[K + 2, RATES + p]
                 for k in range(K + 1, 0, -1):              # Horner, highest term first
                     x = x * s + work[k, p]
-                    dx = dx * s + k * work[k, p]
+                    dx = dx * s + work[k, RATES + p]
                 x = x * s + work[0, p]
                 D[p, i, j] = x * h * h
                 V[p, i, j] = dx * h
-        return
+        return False
     c = work[:MAX_DEGREE + 3]
     AB = work[MAX_DEGREE + 3:MAX_DEGREE + 5]
     particular_coefficients(wh, z, P, c, AB)
     wd = wh * math.sqrt(1.0 - z * z)
-    # the free oscillation at a point is the same for every monomial: one exp, cos and
-    # sin per point, not per (point, monomial): most of a step's basis cost at many modes
+    # the free oscillation at a point is the same for every monomial: computed once per
+    # point, not per (point, monomial), and the nodes' mirror pairs share their cos and sin
+    point_oscillations(wh, z, s_points, work)
     for i in range(s_points.shape[0]):
         s = s_points[i]
-        decay = math.exp(-z * wh * s)
-        co, si = math.cos(wd * s), math.sin(wd * s)
+        decay, co, si = point_oscillation(s_points, i, wh, z, work)
         for p in range(P):
             A, B = AB[0, p], AB[1, p]
             x, dx = 0.0, 0.0
@@ -144,11 +191,12 @@ def mode_responses(w, z, h, s_points, P, D, V, j, work):
                 dx = dx * s + q * c[q, p]
             D[p, i, j] = (x + decay * (A * co + B * si)) * h * h
             V[p, i, j] = (dx + decay * ((wd * B - z * wh * A) * co - (wd * A + z * wh * B) * si)) * h
+    return True
 
 
 def new_work():
     """Scratch for `mode_responses`."""
-    return np.empty((TAYLOR_TERMS + 3, MAX_DEGREE + 1))
+    return np.empty((TAYLOR_TERMS + 3, RATES + MAX_DEGREE + 1))
 
 
 def monomial_responses_into(w, z, h, s_points, P, D, V, work):

@@ -123,6 +123,60 @@ def test_only_the_entry_gets_the_final_optimisation_while_it_compiles():
     assert CPUCodeLibrary._optimize_final_module is full
 
 
+@pytest.mark.skipif(not jit.numba_available(), reason="numba is not installed")
+def test_only_the_entry_and_what_python_calls_get_machine_code_while_it_compiles():
+    """Inside `optimised_once(entry)` the libraries of the kernel's other functions are
+    finalised without machine code of their own (`compiling._linked_only`: they are linked
+    into the entry's) and get a null entry point, never called; the entry's, a piece's
+    (`jit.PIECES`, called from Python) and numba's own functions' are finalised as usual,
+    and so is everything after the compile."""
+    from numba.core.codegen import JITCodeLibrary
+    from numba.core.cpu import CPUContext
+    finalize, executable = JITCodeLibrary._finalize_final_module, CPUContext.get_executable
+    finalised, executables = [], []
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(JITCodeLibrary, "_finalize_final_module", lambda library: finalised.append(library.name))
+    monkey.setattr(CPUContext, "get_executable", lambda ctx, library, fndesc, env: executables.append(library.name))
+
+    class Library:
+        def __init__(self, name):
+            self.name, self._finalized = name, False
+
+        def _ensure_finalized(self):
+            if not self._finalized:
+                JITCodeLibrary._finalize_final_module(self)
+                self._finalized = True
+
+        def _finalize_dynamic_globals(self):
+            pass
+
+        def _verify_declare_only_symbols(self):
+            pass
+
+    class Descriptor:
+        qualname = "integrate"
+
+        @staticmethod
+        def lookup_module():
+            return jit
+
+    names = ("integrate", "run_kernel", "fill_slot", "dot_2_impl.<locals>.<lambda>")
+    from numba.core.environment import Environment
+    env = Environment({})
+    try:
+        with jit.optimised_once("run_kernel"):
+            out = {name: CPUContext.get_executable(None, Library(name), Descriptor, env) for name in names}
+        assert finalised == ["run_kernel", "fill_slot", "dot_2_impl.<locals>.<lambda>"]
+        assert executables == finalised
+        assert callable(out["integrate"]) and out["run_kernel"] is None
+        CPUContext.get_executable(None, Library("integrate"), Descriptor, env)
+        Library("integrate")._ensure_finalized()
+        assert finalised[-1] == executables[-1] == "integrate"
+    finally:
+        monkey.undo()
+    assert (JITCodeLibrary._finalize_final_module, CPUContext.get_executable) == (finalize, executable)
+
+
 @pytest.mark.timeout(30)
 @pytest.mark.parametrize("shapes", [((7,), (7,)), ((3, 7), (7,)), ((7,), (7, 3)), ((2, 7), (7, 3))])
 def test_compiled_products_are_the_products(shapes):

@@ -62,8 +62,8 @@ def register_jitable(modules):
                     overload(obj, strict=False)(lambda *args: basis.fill_slot)
                 elif obj is equations.matmul:
                     overload(obj)(_matmul_loop)
-                else:
-                    register_jitable(obj)
+                else:       # called from compiled code only: no wrapper for Python or C callers
+                    register_jitable(no_cpython_wrapper=True, no_cfunc_wrapper=True)(obj)
                 obj._jit_registered = True
 
 
@@ -108,9 +108,66 @@ def optimised_once(entry):
 
     CPUCodeLibrary._optimize_final_module = optimise
     try:
-        yield
+        with _linked_only(entry):
+            yield
     finally:
         CPUCodeLibrary._optimize_final_module = full
+
+
+@contextlib.contextmanager
+def _linked_only(entry):
+    """While the entry compiles, the kernel's other functions get no machine code of their
+    own: their libraries are only linked into the entry's, which holds all their code.
+
+    numba's JIT emits machine code for every library it finalises, and a library holds a
+    copy of everything it calls, so the equations five levels under the nonlinear loop
+    were emitted at each level above them. Python never calls these functions compiled
+    (they are registered for compiled callers only, `register_jitable`), so their entry
+    points are left null, as are their environments, like those of the functions linked
+    into a module built ahead (`aot`). Where numba's classes lack what this relies on,
+    nothing changes (the compile is only slower)."""
+    try:
+        from numba import _dynfunc
+        from numba.core.codegen import JITCodeLibrary
+        from numba.core.cpu import CPUContext
+        finalize, executable = JITCodeLibrary._finalize_final_module, CPUContext.get_executable
+    except (ImportError, AttributeError):
+        yield
+        return
+    names = _kernel_function_names()
+
+    def finalize_linked_only(library):
+        if library.name == entry or library.name not in names:
+            return finalize(library)
+        library._finalize_dynamic_globals()
+        library._verify_declare_only_symbols()
+        library._finalized, library._linked_only = True, True
+
+    def linked_only_executable(context, library, fndesc, env):
+        library._ensure_finalized()
+        if not getattr(library, "_linked_only", False):
+            return executable(context, library, fndesc, env)
+        return _dynfunc.make_function(fndesc.lookup_module(), fndesc.qualname.split(".")[-1],
+                                      "compiled to be linked only", 0, env, (library,))
+
+    JITCodeLibrary._finalize_final_module = finalize_linked_only
+    CPUContext.get_executable = linked_only_executable
+    try:
+        yield
+    finally:
+        JITCodeLibrary._finalize_final_module, CPUContext.get_executable = finalize, executable
+
+
+def _kernel_function_names():
+    """The names of the functions of the kernel's modules (`jit.MODULES`) but those that
+    Python calls compiled (the entries, `jit.PIECES`, `jit.STATE_LOOPS`): their libraries
+    keep their machine code, whichever thread compiles them."""
+    from fem_impact.solvers.kernel.jit import ENTRIES, MODULES, PIECES, STATE_LOOPS
+    names = set()
+    for name in MODULES:
+        names.update(n for n, obj in vars(importlib.import_module(name)).items()
+                     if inspect.isfunction(obj) and obj.__module__ == name)
+    return names - {f for _, f in (*ENTRIES.values(), *PIECES, *STATE_LOOPS)}
 
 
 @contextlib.contextmanager

@@ -250,7 +250,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
     the returned length, and the step that ends at the switch in u_best, rest_best,
     gamma_best, rate_best; u, rest, gamma, rate are the trials' scratch."""
     lo, hi = 0.0, h
-    best = -1.0
+    best, filled = -1.0, -1.0
     trial = h * ev.cubic_root(values, direction)
     prev_h, prev_g = hi, values[3]
     # a contact: |γ − γ₀| at round-off; a branch (mixed units): only the bracket ends it
@@ -260,6 +260,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
             trial = 0.5 * (lo + hi)
         fill(w, z, rigid, beta, g_modal, trial, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
                   G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, True)
+        filled = trial
         col.start_guess(u0, rest0, u_full, rest_full, active, u, rest)
         col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L,
                             A, B, RL, RLV, H, HV, eta, vel, u, rest, active, tol, tol_rest, memory,
@@ -276,18 +277,20 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
         if at_switch or hi - lo <= ev.ROUND_OFF_BRACKET * hi:
             break
         prev_h, prev_g = trial, g
-        trial = nxt
+        trial = ev.next_trial(kind, g, rate[k, 3], trial, nxt)
     if best < 0.0:                                           # no trial beyond: the full step
         best = h
         fill(w, z, rigid, beta, g_modal, h, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
                   HE, HEV, HER, g_end, gv_end, D, V, work, True)
+        filled = h
         col.start_guess(u0, rest0, u_full, rest_full, active, u_best, rest_best)
         col.solve_nonlinear(law, law_params, w, z, beta, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L,
                             A, B, RL, RLV, H, HV, eta, vel, u_best, rest_best, active, tol, tol_rest,
                             memory, gamma_best, rate_best, nodes, past, kvec, phys, no_contact, J,
                             scratch, sel)
-    fill(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G, GV,
-              HE, HEV, HER, g_end, gv_end, D, V, work, True)
+    if best != filled:                      # else the slot holds the best trial's length
+        fill(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G,
+                  GV, HE, HEV, HER, g_end, gv_end, D, V, work, True)
     return best
 
 

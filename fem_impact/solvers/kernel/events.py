@@ -64,6 +64,18 @@ def bracket(lo, hi, trial, g, prev_h, prev_g, direction):
     return lo, hi, not beyond, nxt
 
 
+def next_trial(kind, g, rate_end, trial, secant):
+    """The next trial length (s) of a switch's search after `trial`, whose switching value
+    is g: for a contact, Newton's step on γ − γ₀ with γ̇ at the trial's end (`rate_end`, m/s:
+    the switching function's derivative there), which lands within round-off of the switch
+    from the cubic's first root where the secant through the full step's end took one more
+    trial, each a fill of the basis and a collocation; a branch's switching function (mixed
+    units, no derivative at hand) takes the `secant`."""
+    if kind == CONTACT and rate_end != 0.0:
+        return trial - g / rate_end
+    return secant
+
+
 def cubic_root(values, direction):
     """s in (0, 1] where the cubic through `values` at the nodes first changes sign the
     way `direction` says (−1: from > 0 to < 0), by bisection in the first bracketing pair."""

@@ -299,7 +299,7 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
     of their cubic first, then secant steps inside the bracket. Leaves the uncached slot's
     arrays (RL … gv_end) and u, γ, γ̇ at the step that ends at the switch; returns its length."""
     lo, hi = 0.0, h
-    best = -1.0
+    best, filled = -1.0, -1.0
     trial = h * ev.cubic_root(values, direction)
     prev_h, prev_g = hi, values[3]
     # a contact: |γ − γ₀| at round-off; a branch (mixed units): only the bracket ends it
@@ -312,6 +312,7 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
         collocate(law, law_params, w, z, beta, gamma_offset, A, B, H, HV, H0, HV0, G, GV, eta, vel,
                   u_full, active, tol, memory, u, gamma, rate, base, base_rate, J, r, slope,
                   slope_rate, sel, du)
+        filled = trial
         g = ev.switch_value(law, law_params, kind, k, gamma[k, 3], rate[k, 3], memory)
         if abs(g) <= scale or g == 0.0:                      # at the switch, to round-off
             return trial
@@ -321,13 +322,14 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
         if hi - lo <= ev.ROUND_OFF_BRACKET * hi:
             break
         prev_h, prev_g = trial, g
-        trial = nxt
+        trial = ev.next_trial(kind, g, rate[k, 3], trial, nxt)
     best = h if best < 0.0 else best                          # no trial beyond: the full step
-    fill_slot(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0, G,
-              GV, HE, HEV, HER, g_end, gv_end, D, V, work, False)
-    collocate(law, law_params, w, z, beta, gamma_offset, A, B, H, HV, H0, HV0, G, GV, eta, vel,
-              u_full, active, tol, memory, u, gamma, rate, base, base_rate, J, r, slope, slope_rate,
-              sel, du)
+    if best != filled:                      # else the slot, u, γ and γ̇ are the best trial's
+        fill_slot(w, z, rigid, beta, g_modal, best, RL, RLV, A, B, RE, REV, RQ, RQV, H, HV, H0, HV0,
+                  G, GV, HE, HEV, HER, g_end, gv_end, D, V, work, False)
+        collocate(law, law_params, w, z, beta, gamma_offset, A, B, H, HV, H0, HV0, G, GV, eta, vel,
+                  u_full, active, tol, memory, u, gamma, rate, base, base_rate, J, r, slope,
+                  slope_rate, sel, du)
     return best
 
 

@@ -245,7 +245,7 @@ def shorten(law, law_params, w, z, rigid, beta, g_modal, nr, r_idx, e_idx, phi_r
     """Re-solve the step with the length at which the switch (k, kind) lies at its end;
     `values` are the switching function's node values on the full step of length h (s),
     u_full, rest_full its solution (every trial's guess). The first trial is the root of
-    their cubic, then secant steps kept inside the bracket (bisection if they leave it),
+    their cubic, then `events.next_trial` kept inside the bracket (bisection if it leaves it),
     each a full collocation in the uncached slot (RL … gv_end). Leaves that slot filled for
     the returned length, and the step that ends at the switch in u_best, rest_best,
     gamma_best, rate_best; u, rest, gamma, rate are the trials' scratch."""

@@ -296,7 +296,7 @@ def shorten(law, law_params, w, z, rigid, beta, gamma_offset, g_modal, speed, du
             base_rate, J, r, slope, slope_rate, sel, du):
     """Re-solve the step with the length at which the switch (k, kind) lies at its end
     (`values`: the switching function at the nodes of the full step of length h): the root
-    of their cubic first, then secant steps inside the bracket. Leaves the uncached slot's
+    of their cubic first, then `events.next_trial` inside the bracket. Leaves the uncached slot's
     arrays (RL … gv_end) and u, γ, γ̇ at the step that ends at the switch; returns its length."""
     lo, hi = 0.0, h
     best, filled = -1.0, -1.0

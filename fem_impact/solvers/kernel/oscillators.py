@@ -92,7 +92,6 @@ def taylor_coefficients(wh, zeta, P, a):
     return terms
 
 
-
 def particular_coefficients(wh, zeta, P, c, AB):
     """Per monomial p < P of one mode with ω̂ = wh > 0: the particular polynomial
     π_p(s) = Σ_q c[q, p] s^q (c[q, p] = 0 for q > p; c has at least P + 2 rows) and the coefficients AB[0, p], AB[1, p] of the free oscillation
@@ -152,7 +151,7 @@ def point_oscillation(s_points, i, wh, zeta, work):
 def mode_responses(w, z, h, s_points, P, D, V, j, work):
     """Responses of mode j (ω rad/s, ζ) to unit forcing (τ/h)^p, p < P, at s = τ/h in
     s_points, written into D[p, i, j] (m per unit forcing) and V[p, i, j] (m/s); `work` is
-    scratch of shape (TAYLOR_TERMS + 3, MAX_DEGREE + 1). Above TAYLOR_LIMIT it leaves the
+    scratch (`new_work`). Above TAYLOR_LIMIT it leaves the
     free oscillation at the points in `work` (`point_oscillations`) and returns True."""
     wh = w * h
     if wh <= TAYLOR_LIMIT:

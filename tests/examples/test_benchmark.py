@@ -102,3 +102,23 @@ def test_rtol_calibration_finds_the_default():
                          env=env)
     assert out.returncode == 0, out.stderr
     assert "within 1e-08 on every built-in scene and variant: rtol 1e-06 (the default)" in out.stdout
+
+
+@pytest.mark.timeout(120)
+def test_core_versions_times_two_builds_side_by_side():
+    """`benchmarks/core_versions.py` on this checkout's own linear core given as both builds
+    (built ahead where numba is installed: the session compiled it): a row per scene with
+    both times, their ratio, and the same steps and end time twice. Shape only, never a
+    speed."""
+    from fem_impact.solvers.kernel import jit
+    if not jit.numba_available() or not jit.ahead_of_time() or not jit.cache_is_warm("linear"):
+        pytest.skip("no linear core built ahead here")
+    folder = str(jit.cache_dir())
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "core_versions.py"), folder, folder,
+                          "--scenes", "axial-free", "--repeats", "1"], capture_output=True,
+                         text=True, timeout=110, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0, out.stderr
+    row = out.stdout.splitlines()[1].split()
+    assert row[0] == "axial-free" and float(row[1]) > 0 and float(row[2]) > 0 and float(row[3]) > 0
+    steps, ends = row[4].split("/"), row[5].split("/")
+    assert steps[0] == steps[1] and ends[0] == ends[1]

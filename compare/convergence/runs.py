@@ -291,7 +291,7 @@ def prefetch(tasks, cache: RunCache, jobs: int = 1, progress=True, side=(), comp
             seen.add(key)
             todo.append((scene, list(overrides)))
     todo.sort(key=lambda t: -max([_count(o) for o in t[1]] + [0]))
-    extra = [t for t in dict.fromkeys(side) if cache.get(t.key) is None]
+    extra = [t for t in {t.key: t for t in side}.values() if cache.get(t.key) is None]
     errors = []
     if not todo and not extra:
         return errors

@@ -205,7 +205,7 @@ def generate_report(scenes=PAPER_SCENES, out="fem-impact-report", *, quick=False
     try:
         with stop_signals_raise():             # SIGTERM, SIGHUP: clean up like Ctrl-C
             with progress:
-                data = compute(names, report_settings(quick), cache, jobs, progress, workdir=tmp)
+                data = compute(names, report_settings(quick), cache, jobs, progress)
                 data.command = command or " ".join(["fem-impact report", *names]
                                                    + (["--quick"] if quick else []))
                 document, wall = _document(data, quick, start, progress)

@@ -104,6 +104,11 @@ def plain(value):
     raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
 
+def png_text(png: bytes) -> str:
+    """PNG bytes as the text a cache record stores (base64)."""
+    return base64.b64encode(png).decode("ascii")
+
+
 def value_record(function, args) -> dict:
     """The cache record of an artefact: {"value": function(*args)} JSON round-tripped, so a
     computed value looks exactly like a reused one."""
@@ -164,5 +169,8 @@ class Artifacts:
 
     def png(self, kind: str, key: str, compute) -> bytes:
         """PNG bytes, stored base64-encoded; compute() returns the bytes."""
-        text = self.get(kind, key, lambda: base64.b64encode(compute()).decode("ascii"))
-        return base64.b64decode(text)
+        return base64.b64decode(self.get(kind, key, lambda: png_text(compute())))
+
+    def png_artefact(self, a: Artefact) -> bytes:
+        """The PNG bytes of an Artefact whose function returns `png_text`."""
+        return base64.b64decode(self.artefact(a))

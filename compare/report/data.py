@@ -23,7 +23,8 @@ from fem_impact.compare.progress import Progress
 from fem_impact.compare.report import cache as artefacts
 from fem_impact.compare.report.deps import renders_unavailable
 from fem_impact.compare.report.history import extended_history, history_from_record, history_record
-from fem_impact.compare.report.modes_renders import mode_reports_of, renders_of
+from fem_impact.compare.report.modes_renders import (crossval_artefacts, mode_reports_of,
+                                                     render_artefacts, renders_of)
 from fem_impact import load_scene, simulate
 
 PAPER_SCENES = ("axial-free", "axial-rigid", "transverse-free", "transverse-rigid")
@@ -82,13 +83,6 @@ class SceneData:
     fe_study: object = None
     mesh: object = None
     timings: dict = field(default_factory=dict)
-    result: object = None         # the SimulationResult, only if it had to be simulated
-
-    def simulated(self):
-        """The SimulationResult of the scene as given (simulated on first use)."""
-        if self.result is None:
-            self.result = simulate(self.scene)
-        return self.result
 
 
 @dataclass
@@ -141,12 +135,17 @@ def _count_keys(cache, prefix=""):
 
 def _side_tasks(data, settings):
     """What the report computes besides the runs, in the same pool: the continuum
-    references and the cached artefacts of the sections beyond the paper."""
+    references, the cached artefacts of the sections beyond the paper, each scene's run
+    with its history, the mode cross-validation and the renders (each longer than most
+    runs; in the pool they no longer wait for the runs to end on one core)."""
     from fem_impact.compare.report import beyond, theories
     tasks = [t for kind, params in _problems(data) for t in reference_tasks(
         kind, params, settings.direct_counts[kind], settings.wave_rtol)]
-    return tasks + [a.side_task() for a in beyond.artefacts_of(settings.quick)
-                    + theories.artefacts_of(settings.quick)]
+    longest = theories.artefacts_of(settings.quick)           # ~20 s of CPU: started first
+    cached = beyond.artefacts_of(settings.quick) + [scene_run_artefact(sd) for sd in data] \
+        + [a for _, a in crossval_artefacts(data, settings)] \
+        + ([] if renders_unavailable() else [a for _, a, _ in render_artefacts(data)])
+    return [a.side_task() for a in longest] + tasks + [a.side_task() for a in cached]
 
 
 def _problems(data):
@@ -170,17 +169,24 @@ def _simulations(data, settings, cache, jobs, progress, store, notes):
     store.count("simulations", reused=max(unique - computed, 0), computed=computed)
 
 
-def _scene_run(sd, store):
-    """The scene's own result (as a dict) and its extended history, cached."""
-    def compute():
-        result = sd.simulated()
-        duration = result.to_dict()["contact_duration_s"] or result.trajectory.times[-1]
-        h = extended_history(result, HISTORY_CONTACT_TIMES * duration, HISTORY_SAMPLES)
-        return {"result": result.to_dict(), "history": history_record(h)}
+def scene_run_record(scene) -> dict:
+    """The scene's own result (as a dict) and its extended history (the costly part:
+    `HISTORY_CONTACT_TIMES` contact durations sampled `HISTORY_SAMPLES` times)."""
+    result = simulate(scene)
+    duration = result.to_dict()["contact_duration_s"] or result.trajectory.times[-1]
+    h = extended_history(result, HISTORY_CONTACT_TIMES * duration, HISTORY_SAMPLES)
+    return {"result": result.to_dict(), "history": history_record(h)}
+
+
+def scene_run_artefact(sd) -> artefacts.Artefact:
     key = artefacts.artifact_key("history", (scene_key(sd.scene), HISTORY_CONTACT_TIMES,
                                              HISTORY_SAMPLES),
                                  modules=("fem_impact.compare.report.history",))
-    record = store.get("scene runs", key, compute)
+    return artefacts.Artefact("scene runs", key, scene_run_record, (sd.scene,))
+
+
+def _scene_run(sd, store):
+    record = store.artefact(scene_run_artefact(sd))
     sd.result_dict, sd.history = record["result"], history_from_record(record["history"])
 
 
@@ -226,8 +232,7 @@ def _continuum(data, settings, cache, progress, store):
     return tables
 
 
-def compute(scenes, settings: ReportSettings, cache, jobs: int = 1, progress=None,
-            workdir=None) -> ReportData:
+def compute(scenes, settings: ReportSettings, cache, jobs: int = 1, progress=None) -> ReportData:
     """Run everything the report shows for `scenes` (names or TOML paths); progress: a
     `fem_impact.compare.progress.Progress` (None: quiet)."""
     progress = progress or Progress(quiet=True)
@@ -259,7 +264,7 @@ def compute(scenes, settings: ReportSettings, cache, jobs: int = 1, progress=Non
     timings["mode cross-validation"] = time.perf_counter() - t
     t = time.perf_counter()
     skipped = renders_unavailable()
-    renders = [] if skipped else renders_of(data, workdir, notes, progress, store)
+    renders = [] if skipped else renders_of(data, notes, progress, store)
     timings["renders"] = time.perf_counter() - t
     cache.save()
     timings["total compute"] = time.perf_counter() - start

@@ -63,7 +63,11 @@ def test_quick_report_writes_everything_and_shows_progress(quick_report):
     assert (out / "report.html").is_file() and (out / "report.md").is_file()
     assert not list(out.parent.glob(".axial-rigid.tmp-*"))      # temp dir renamed away
     # not a terminal: one plain line per step of every long phase
-    phases = ["24 runs and 6 other items on 1 process(es): 30/30", "each scene's run, history and studies: 1/1",
+    # the pool's other items: 3 references, 3 sections' artefacts, the scene's run with its
+    # history, its mode cross-validation and (with pyvista) its two renders
+    others = 8 + 2 * RENDERS
+    phases = [f"24 runs and {others} other items on 1 process(es): {24 + others}/{24 + others}",
+              "each scene's run, history and studies: 1/1",
               "continuum references", "mode cross-validation", "figures and sections", "writing HTML"]
     if RENDERS:
         phases.append("renders")

@@ -211,7 +211,9 @@ def test_a_split_keeps_its_runs_partition_and_equals_a_form_found_from_scratch()
 def test_a_long_clamped_run_says_once_that_it_is_still_running(monkeypatch, capsys):
     """Past LONG_RUN_NOTICE_S of wall time (here 0 s) a clamped-frame run prints one line
     on stderr: its size, the splits so far and its simulated time against the contact's;
-    a run shorter than the threshold prints nothing."""
+    a run shorter than the threshold prints nothing. The time counts from the first
+    split's end, as that split may have compiled the nonlinear loop (a minute of CPU that
+    is not the run's: it had made a 31-coordinate run say it was still running)."""
     from fem_impact.solvers.kernel import relinearised
     scene = fem_impact.load_scene("transverse-rigid", ["solver.jit=false"])
     fem_impact.simulate(scene)              # the compiled pieces it calls built (said once) or loaded
@@ -222,4 +224,5 @@ def test_a_long_clamped_run_says_once_that_it_is_still_running(monkeypatch, caps
     fem_impact.simulate(scene)
     lines = capsys.readouterr().err.splitlines()
     assert len(lines) == 1 and "still running" in lines[0]
-    assert "31 coordinates" in lines[0] and "1 split so far" in lines[0]
+    assert "31 coordinates" in lines[0] and "2 splits so far" in lines[0]
+

@@ -70,7 +70,8 @@ class StepForms:
 
 
 class LongRunNotice:
-    """One line on stderr once a run has taken `LONG_RUN_NOTICE_S` of wall time: a clamped
+    """One line on stderr once a run has taken `LONG_RUN_NOTICE_S` of wall time after its
+    first split (which may compile the nonlinear loop, not the run's own cost): a clamped
     frame's cost per step grows faster than n² in its coordinates (about 4 ms at 300
     modes; at 1000 the steps are no longer flat either: minutes), and a Python caller has
     no other sign of progress. It reports what is known (splits so far, the
@@ -78,10 +79,13 @@ class LongRunNotice:
     the mode count somewhere past 300 modes (docs/kernel.md §5)."""
 
     def __init__(self, form):
-        self.form, self.start, self.splits, self.told = form, time.perf_counter(), 0, False
+        self.form, self.start, self.splits, self.told = form, None, 0, False
 
     def __call__(self, t):
         self.splits += 1
+        if self.start is None:          # from the first split's end: it may have compiled the loop
+            self.start = time.perf_counter()
+            return
         elapsed = time.perf_counter() - self.start
         if self.told or elapsed < LONG_RUN_NOTICE_S:
             return

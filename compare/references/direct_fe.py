@@ -72,7 +72,7 @@ class DirectFEResult:
 
 def _rigid_split(model: FEModel, u):
     """(rigid coordinate q = rᵀMu/rᵀMr, indentation carried by rigid + striker motion)."""
-    q = float(model.rigid_mode @ (model.mass @ u)) / model.rigid_mass
+    q = float(model.rigid_momentum @ u) / model.rigid_mass
     gamma = -float(model.load @ (model.rigid_mode * q + _striker_part(model, u)))
     return q, gamma
 
@@ -84,7 +84,7 @@ def _after_impulse(model: FEModel, impulse):
     of the round-off torque rᵀK u (K r vanishes only to round-off in the assembly).
     """
     v = model.velocity0 + impulse * _striker_part(model, model.load) / model.mass.diagonal()
-    q_dot = float(model.rigid_mode @ (model.mass @ model.velocity0)) / model.rigid_mass
+    q_dot = float(model.rigid_momentum @ model.velocity0) / model.rigid_mass
     q_dot += impulse * float(model.rigid_mode @ model.load) / model.rigid_mass
     return model.rigid_mode * q_dot + _striker_part(model, v), q_dot
 
@@ -98,7 +98,7 @@ def _striker_part(model: FEModel, u):
 def _vibration_energy(model: FEModel, u, v):
     """Energy of the body minus the kinetic energy of its rigid-equivalent motion (J)."""
     vb = v - _striker_part(model, v)
-    q_dot = float(model.rigid_mode @ (model.mass @ vb)) / model.rigid_mass
+    q_dot = float(model.rigid_momentum @ vb) / model.rigid_mass
     return max(0.5 * vb @ (model.mass @ vb) + 0.5 * u @ (model.stiffness @ u)
                - 0.5 * model.rigid_mass * q_dot**2, 0.0)
 

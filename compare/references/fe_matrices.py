@@ -9,6 +9,7 @@ rᵀMr, and the initial velocity. Meshes always carry a node at the contact poin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -55,6 +56,12 @@ class FEModel:
     contact_dof: int
     velocity0: np.ndarray
     compliance: float
+
+    @cached_property
+    def rigid_momentum(self) -> np.ndarray:
+        """M r: the rigid coordinate's momentum row, rᵀ M u = (M r) · u (M symmetric), so
+        the integrator's checks take a dot product a step, not a sparse product."""
+        return self.mass @ self.rigid_mode
 
 
 def _inertia_relief_compliance(mass, stiffness, rigid, dof):

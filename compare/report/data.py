@@ -163,7 +163,7 @@ def _simulations(data, settings, cache, jobs, progress, store, notes):
     before = _count_keys(cache)
     for error in prefetch(tasks, cache, jobs, progress.bar, side=_side_tasks(data, settings),
                           computed=store.prefetched):
-        notes.append(f"run failed in the parallel phase (retried below): {error}")
+        notes.append(f"failed in the parallel phase (computed again below): {error}")
     computed = _count_keys(cache) - before - len(store.prefetched)
     unique = len({(scene, tuple(o)) for scene, o in tasks})
     store.count("simulations", reused=max(unique - computed, 0), computed=computed)

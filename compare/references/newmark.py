@@ -14,7 +14,8 @@ h(γ) = γ + g F(γ) − γ* = 0 (γ* > 0), increasing and convex, solved by New
 S is factored once by banded Cholesky (LAPACK pbtrf, solved by pbtrs) in a reverse
 Cuthill–McKee order, which gives FE bars and beams a band of a few DOFs (a P2 bar's own
 numbering, vertices then midpoints, has one of n/2); SuperLU serves a wider band. Each
-step solves with S once: banded, 5–10 times cheaper than SuperLU's (`_factorised`).
+step solves with S once (`_factorised`): a whole reference run takes 0.5–0.6 of its
+SuperLU time (`python benchmarks/reference_solve.py`).
 """
 
 from __future__ import annotations
@@ -43,13 +44,14 @@ class StepHistory:
     velocity: np.ndarray
 
 
-BANDED_MAX = 64          # widest half-band solved banded: pbtrs is O(n·band²) to factor
+BANDED_MAX = 64          # widest half-band solved banded: pbtrf's factor costs O(n·band²)
 
 
 def _factorised(S):
     """x ↦ S⁻¹x for a sparse symmetric positive definite S."""
-    order = reverse_cuthill_mckee(S.tocsr(), symmetric_mode=True)
-    P = S.tocsr()[order][:, order].tocoo()
+    S = S.tocsr()
+    order = reverse_cuthill_mckee(S, symmetric_mode=True)
+    P = S[order][:, order].tocoo()
     upper = P.row <= P.col
     band = int(np.max(P.col[upper] - P.row[upper]))
     if band > BANDED_MAX:

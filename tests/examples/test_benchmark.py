@@ -122,3 +122,18 @@ def test_core_versions_times_two_builds_side_by_side():
     assert row[0] == "axial-free" and float(row[1]) > 0 and float(row[2]) > 0 and float(row[3]) > 0
     steps, ends = row[4].split("/"), row[5].split("/")
     assert steps[0] == steps[1] and ends[0] == ends[1]
+
+
+@pytest.mark.timeout(120)
+def test_reference_solve_times_both_solves():
+    """`benchmarks/reference_solve.py --repeats 1`: a row per problem with both CPU times,
+    their ratio and both e, which agree to the reference's round-off floor (1e-9: the two
+    solves' e differ by 3e-10 and 7e-10, docs/validation.md). Shape only, never a speed."""
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "reference_solve.py"), "--repeats", "1"],
+                         capture_output=True, text=True, timeout=110, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0, out.stderr
+    rows = [line.split() for line in out.stdout.splitlines()[2:]]
+    assert [r[0] for r in rows] == ["axial", "transverse"]
+    for row in rows:
+        assert all(float(x) > 0 for x in row[2:5])
+        assert abs(float(row[5]) - float(row[7])) < 1e-9

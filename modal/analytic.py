@@ -13,6 +13,7 @@ past η ≈ 20 and overflow past η ≈ 710; docs/model.md §5). N enforces the 
 from __future__ import annotations
 
 import functools
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -85,10 +86,22 @@ def _coefficients(family: str, beta: np.ndarray):
     raise AssertionError(family)
 
 
-def _evaluator(family: str, length: float, beta: np.ndarray, scale: np.ndarray):
-    a, b, c, d = _coefficients(family, beta)
+@dataclass(frozen=True, eq=False)      # compared and hashed by identity, as a closure was
+class AnalyticShapes:
+    """The modes' shapes φᵢ⁽ᵈ⁾(x) (count, len x) in the stable representation; a class, not
+    a closure, so that a ModeSet (and a result holding one) pickles."""
+    family: str
+    length: float
+    beta: np.ndarray
+    scale: np.ndarray
+    coefficients: tuple = field(init=False, repr=False)
 
-    def evaluate(x, derivative=0):
+    def __post_init__(self):
+        object.__setattr__(self, "coefficients", _coefficients(self.family, self.beta))
+
+    def __call__(self, x, derivative=0):
+        beta, length = self.beta, self.length
+        a, b, c, d = self.coefficients
         z = np.outer(beta, np.asarray(x, dtype=float) / length)
         cz, sz = np.cos(z), np.sin(z)
         ep, em = np.exp(z - beta[:, None]), np.exp(-z)
@@ -97,9 +110,7 @@ def _evaluator(family: str, length: float, beta: np.ndarray, scale: np.ndarray):
         sign = (-1.0) ** derivative
         val = (trig[0][:, None] * cz + trig[1][:, None] * sz
                + c[:, None] * ep + sign * d[:, None] * em)
-        return (scale * (beta / length) ** derivative)[:, None] * val
-
-    return evaluate
+        return (self.scale * (beta / length) ** derivative)[:, None] * val
 
 
 def _integrals(family, beta):
@@ -160,7 +171,7 @@ def analytic_modes(family: str, count: int, length: float) -> ModeSet:
 def _analytic_modes(family: str, count: int, length: float) -> ModeSet:
     beta = wavenumbers(family, int(count))
     invariants, scale = analytic_invariants(family, beta, float(length))
-    evaluate = _evaluator(family, length, beta, scale)
+    evaluate = AnalyticShapes(family, float(length), beta, scale)
     for array in (beta, *vars(invariants).values()):
         array.flags.writeable = False                 # shared by every caller of the cache
     return ModeSet(family, float(length), beta, invariants, evaluate, "analytic",

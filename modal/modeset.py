@@ -147,13 +147,24 @@ class ModeSet:
             inv.gram[:count, :count],
             inv.stiffness_gram[:count, :count],
         )
-        parent, rot = self.evaluator, self.rotation
+        rot = self.rotation
         return ModeSet(
             self.family, self.length, self.wavenumbers[:count], sub,
-            lambda x, d: parent(x, d)[:count], self.source, self.description,
-            None if rot is None else (lambda x, d=0: rot(x, d)[:count]),
+            FirstFields(self.evaluator, count), self.source, self.description,
+            None if rot is None else FirstFields(rot, count),
             self.radius_of_gyration, self.shear_ratio,
         )
+
+
+@dataclass(frozen=True, eq=False)      # compared and hashed by identity, as a closure was
+class FirstFields:
+    """The first `count` fields of an evaluator (a truncated ModeSet's); a class, not a
+    closure, so that the ModeSet pickles."""
+    parent: Callable
+    count: int
+
+    def __call__(self, x, derivative=0):
+        return self.parent(x, derivative)[:self.count]
 
 
 def gauss_rule(length: float, max_wavenumber: float, points_per_panel: int = 12):

@@ -243,27 +243,44 @@ def _fields(mode, xi, e):
     return even * (c @ w), odd * 2.0 * (c @ dw), odd * 2.0 * (c @ psi), even * 4.0 * (c @ dpsi)
 
 
+@dataclass(frozen=True, eq=False)      # compared and hashed by identity, as a closure was
+class TimoshenkoFields:
+    """(x, derivative) -> w⁽ᵈ⁾(x) (part 0) or ψ⁽ᵈ⁾(x) (part 1), (count, len x); a class,
+    not a closure, so that a ModeSet (and a result holding one) pickles."""
+    length: float
+    modes: tuple
+    rho: float
+    e: float
+    scale: np.ndarray
+    part: int
+
+    def __call__(self, x, derivative=0):
+        return _fields_at(self.length, self.modes, self.rho, self.e, self.scale, x, derivative)[self.part]
+
+
+def _fields_at(length, modes, rho, e, scale, x, derivative):
+    """(w^(d)(x), ψ^(d)(x)) of the modes, each (count, len x)."""
+    xi = np.asarray(x, dtype=float) / length
+    out_w = np.empty((len(modes), xi.size))
+    out_p = np.empty((len(modes), xi.size))
+    for i, mode in enumerate(modes):
+        w, dw, psi, dpsi = _fields(mode, xi, e)
+        if derivative == 0:
+            out_w[i], out_p[i] = w, psi / length
+        elif derivative == 1:
+            out_w[i], out_p[i] = dw / length, dpsi / length ** 2
+        else:   # w'' = ψ' − (ρAω²/κGA) w and ψ'' = −(κGA/EI)(w' − ψ) − ρIω²/EI ψ
+            lam = full_wavenumber(mode) ** 4
+            wpp = dpsi - lam * e * rho ** 2 * w
+            ppp = -(dw - psi) / (e * rho ** 2) - rho ** 2 * lam * psi
+            out_w[i], out_p[i] = wpp / length ** 2, ppp / length ** 3
+    return scale[:, None] * out_w, scale[:, None] * out_p
+
+
 def _evaluator(length, modes, rho, e, scale):
-    """(x, derivative) -> w^(d)(x) (count, len x), and the same for ψ^(d)."""
-
-    def fields(x, derivative):
-        xi = np.asarray(x, dtype=float) / length
-        out_w = np.empty((len(modes), xi.size))
-        out_p = np.empty((len(modes), xi.size))
-        for i, mode in enumerate(modes):
-            w, dw, psi, dpsi = _fields(mode, xi, e)
-            if derivative == 0:
-                out_w[i], out_p[i] = w, psi / length
-            elif derivative == 1:
-                out_w[i], out_p[i] = dw / length, dpsi / length ** 2
-            else:   # w'' = ψ' − (ρAω²/κGA) w and ψ'' = −(κGA/EI)(w' − ψ) − ρIω²/EI ψ
-                lam = full_wavenumber(mode) ** 4
-                wpp = dpsi - lam * e * rho ** 2 * w
-                ppp = -(dw - psi) / (e * rho ** 2) - rho ** 2 * lam * psi
-                out_w[i], out_p[i] = wpp / length ** 2, ppp / length ** 3
-        return scale[:, None] * out_w, scale[:, None] * out_p
-
-    return (lambda x, d=0: fields(x, d)[0]), (lambda x, d=0: fields(x, d)[1])
+    """(w, ψ) evaluators of the modes: (x, derivative) -> (count, len x) each."""
+    modes = tuple(modes)
+    return tuple(TimoshenkoFields(length, modes, rho, e, scale, part) for part in (0, 1))
 
 
 def max_wavenumber(beta, rho, e) -> float:

@@ -30,6 +30,13 @@ def matmul(a, b):
     return a @ b
 
 
+def matmul_pair(a, b, m):
+    """(a @ m, b @ m) of two vectors and one matrix. Compiled, it is one pass over m
+    (`vector_pair_matrix`): a dense block of a few hundred coordinates is read from
+    memory, not cache, and the products are those of `matmul`, in its order."""
+    return a @ m, b @ m
+
+
 def vector_dot(a, b):
     total = 0.0
     for i in range(a.shape[0]):
@@ -51,6 +58,16 @@ def vector_matrix(a, b):
         for j in range(b.shape[1]):
             out[j] += a[i] * b[i, j]
     return out
+
+
+def vector_pair_matrix(a, b, m):
+    out_a, out_b = np.zeros(m.shape[1]), np.zeros(m.shape[1])
+    for i in range(m.shape[0]):
+        ai, bi = a[i], b[i]
+        for j in range(m.shape[1]):
+            out_a[j] += ai * m[i, j]
+            out_b[j] += bi * m[i, j]
+    return out_a, out_b
 
 
 def matrix_matrix(a, b):

@@ -27,7 +27,8 @@ class SimulationResult:
     force and indentation, intervals) are evaluated by `simulate`; the figures that read
     the whole run (`bodies`, `energy`, `energy_error`, `conservation`, `warnings`,
     `ledger`, `modes`) at their first reading, from the same run, and kept: a loop that
-    reads e only does not pay for them (docs/performance.md, "What a call costs")."""
+    reads e only does not pay for them (docs/performance.md, "What a call costs"). It
+    pickles whole (a process pool's results: docs/api.md)."""
     scene: str
     e: float
     e_reference_velocities: float

@@ -103,17 +103,22 @@ def _first_switch(interp, t0, t1, switching, active):
     return best
 
 
-def _hermite(t0, t1, y0, y1, f0, f1):
-    """Cubic Hermite interpolant of a step from its end values and slopes (no evaluations)."""
-    h = t1 - t0
+@dataclass(frozen=True, eq=False)      # compared and hashed by identity, as a closure was
+class _Hermite:
+    """Cubic Hermite interpolant of a step from its end values and slopes (no evaluations);
+    a class, not a closure, so that a trajectory holding it pickles."""
+    t0: float
+    h: float
+    y0: np.ndarray
+    y1: np.ndarray
+    f0: np.ndarray
+    f1: np.ndarray
 
-    def at(t):
-        s = (t - t0) / h
+    def __call__(self, t):
+        s, h = (t - self.t0) / self.h, self.h
         h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
         h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
-        return h00 * y0 + h10 * h * f0 + h01 * y1 + h11 * h * f1
-
-    return at
+        return h00 * self.y0 + h10 * h * self.f0 + h01 * self.y1 + h11 * h * self.f1
 
 
 def _step_interpolant(solver, y_old, f_old, switching, active):
@@ -125,7 +130,7 @@ def _step_interpolant(solver, y_old, f_old, switching, active):
     """
     f_new = getattr(solver, "f", None)
     if f_old is not None and f_new is not None and isinstance(solver, (DOP853, RK45)):
-        cheap = _hermite(solver.t_old, solver.t, y_old, solver.y, f_old, f_new)
+        cheap = _Hermite(solver.t_old, solver.t - solver.t_old, y_old, solver.y, f_old, f_new)
         if _first_switch(cheap, solver.t_old, solver.t, switching, active) is None:
             return cheap, None
     interp = solver.dense_output()

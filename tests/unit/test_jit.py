@@ -209,3 +209,40 @@ def test_numba_loads_without_importing_scipy_linalg_and_still_knows_blas():
     done = subprocess.run([sys.executable, "-c", DEFERRED_PROBE], capture_output=True, text=True,
                           timeout=50, check=True)
     assert done.stdout.split() == ["True", "True", "False"], done.stderr[-2000:]
+
+
+@pytest.mark.timeout(30)
+def test_the_pair_product_is_two_products_in_one_pass():
+    """`equations.matmul_pair` is (a @ m, b @ m) from Python; compiled it is
+    `vector_pair_matrix`, here run as Python: each of its sums is `vector_matrix`'s, in
+    the same order, so the two agree exactly, and `@` to round-off (sums of 7 products)."""
+    from fem_impact.model import equations
+    rng = np.random.default_rng(17)
+    a, b, m = rng.standard_normal(7), rng.standard_normal(7), rng.standard_normal((7, 5))
+    pair = equations.vector_pair_matrix(a, b, m)
+    assert np.array_equal(pair[0], equations.vector_matrix(a, m))
+    assert np.array_equal(pair[1], equations.vector_matrix(b, m))
+    for got, want in zip(equations.matmul_pair(a, b, m), (a @ m, b @ m)):
+        assert np.allclose(got, want, rtol=0, atol=1e-13)
+
+
+@pytest.mark.timeout(60)
+def test_a_functions_jit_options_reach_numba():
+    """`compiling.register_jitable` compiles a kernel function with the numba options it
+    carries (`arrowhead.VECTORISED` on the secular solve's sums): with numpy's error model
+    a zero gap gives an infinite sum, where the same function compiled with numba's
+    default (Python's error model, whose zero check keeps the loop scalar) raises
+    ZeroDivisionError."""
+    numba = pytest.importorskip("numba")
+    from fem_impact.solvers.kernel import arrowhead
+    jit._register_jitable()
+    d, c, g = np.array([1.0, 3.0]), np.array([2.0, 1.0]), np.empty(2)
+    with pytest.raises(ZeroDivisionError):
+        numba.njit(arrowhead.pole_sums)(d, c, 1.0, 0.0, g)
+
+    @numba.njit
+    def sums(d, c, g):
+        return arrowhead.pole_sums(d, c, 1.0, 0.0, g)
+
+    s, ds = sums(d, c, g)
+    assert np.isinf(s) and np.isinf(ds) and g[0] == 0.0 and g[1] == 2.0

@@ -16,9 +16,9 @@ xᵀ M x = λ f′(λ), a sum of positive terms. Each root is found relative to 
 (LAPACK dlaed4's shifted origin) by Li's "middle way" rational iteration, bracketed, so
 every λ − dⱼ keeps its relative accuracy however close λ lies to a pole; the dense solve
 of L⁻¹ K L⁻ᵀ, whose norm is the coupled mode's ω_c² (10¹⁸ rad²/s² at 300 modes), errs by
-ε ω_c² in every eigenvalue. O(n²) a solve, in scalar loops numba compiles (`clamped_modes`):
-1.1 ms at 300 modes against the dense solve's 13.5 (O(n³)), 0.07 against 0.14 at 30
-(`benchmarks/clamped_eigen.py`).
+ε ω_c² in every eigenvalue. O(n²) a solve, in loops numba compiles (`clamped_modes`; the
+passes over the poles in SIMD lanes, `VECTORISED`): 0.51 ms at 300 modes against the
+dense solve's 13.5 (O(n³)), 0.05 against 0.09 at 30 (`benchmarks/clamped_eigen.py`).
 """
 
 from __future__ import annotations
@@ -26,6 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from fem_impact.model.equations import vector_dot
 
 ITERATIONS = 40          # the middle way converges in a few; a root still out after these: dense
 POLE_GAP = 1e-12         # relative gap below which two poles count as one (the dense solve serves)
@@ -72,7 +74,7 @@ def arrowhead_eigen(M, K):
     lam, phi_t, mass_phi = np.empty(n), np.zeros((n, n)), np.empty((n, n))
     try:
         solved = _CLAMPED_MODES(a, f, diag, border, d, c, poles, float(schur), lam, phi_t, mass_phi)
-    except ZeroDivisionError:        # a trial root on a pole (compiled division): the dense solve
+    except ZeroDivisionError:        # a root on a pole (Python's division, or compiled 1/√): dense
         solved = False
     if not solved:
         return None
@@ -89,18 +91,18 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
     """The modes of the pencil, unsorted, into lam, the rows of phi_t (Φᵀ, zeroed) and
     mass_phi (M Φ): the rigid rotation, the coupled modes from the secular equation with
     the poles d[poles] (ascending, distinct) and the modes the rotation does not reach
-    (c = 0). Compiled where numba is installed (`jit.compiled_function`): scalar loops over
-    the n² entries, 1.1 ms at 300 modes where the same iteration written in NumPy over all
+    (c = 0). Compiled where numba is installed (`jit.compiled_function`): loops over the
+    n² entries, 0.51 ms at 300 modes where the same iteration written in NumPy over all
     roots at once took 5.2 (docs/kernel.md §5). False if a root did not converge."""
     n, N = diag.shape[0], poles.shape[0]
     dp, cp = np.empty(N), np.empty(N)
     for j in range(N):
         dp[j], cp[j] = d[poles[j]], c[poles[j]]
     top = dp[N - 1] + cp.sum() / s                  # the last root lies below
-    g, ratio = np.empty(N), np.empty(N)
+    g, ratio, cols = np.empty(N), np.empty(N), np.empty(N, dtype=np.int64)
     for j in range(N):
-        col = f[poles[j]]
-        ratio[j] = border[col] / diag[col]
+        cols[j] = f[poles[j]]
+        ratio[j] = border[cols[j]] / diag[cols[j]]
     lam[0], phi_t[0, a] = 0.0, 1.0 / math.sqrt(diag[a])
     for i in range(N):
         if N == 1:
@@ -111,15 +113,14 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
         if not math.isfinite(root):
             return False
         # x = [1, λ bⱼ / (kⱼ − λ mⱼ)] = [1, λ bⱼ / (mⱼ (dⱼ − λ))], normed by xᵀMx = λ f′(λ);
-        # g becomes 1/(dⱼ − λ): one division a pole, the loops' cost (`secular_root`)
-        slope = 0.0
-        for j in range(N):
-            g[j] = 1.0 / g[j]
-            slope += cp[j] * g[j] * g[j]
+        # g becomes 1/(dⱼ − λ)
+        slope = inverted_slope(cp, g)
         unit = 1.0 / math.sqrt(root * slope)
         lam[1 + i], phi_t[1 + i, a] = root, unit
+        mode = phi_t[1 + i]
+        scale = root * unit
         for j in range(N):
-            phi_t[1 + i, f[poles[j]]] = root * ratio[j] * g[j] * unit
+            mode[cols[j]] = scale * ratio[j] * g[j]
     r = 1 + N
     for j in range(f.shape[0]):
         if c[j] == 0.0:
@@ -128,11 +129,11 @@ def clamped_modes(a, f, diag, border, d, c, poles, s, lam, phi_t, mass_phi):
     # M Φ, M diagonal but for row and column a, a mode (a row of Φᵀ, read along) at a time:
     # 0.11 ms at 300 modes against 0.27 reading Φᵀ down its columns
     for q in range(n):
-        total = 0.0
+        mode = phi_t[q]
+        at_a = mode[a]
         for i in range(n):
-            mass_phi[i, q] = diag[i] * phi_t[q, i] + border[i] * phi_t[q, a]
-            total += border[i] * phi_t[q, i]
-        mass_phi[a, q] += total
+            mass_phi[i, q] = diag[i] * mode[i] + border[i] * at_a
+        mass_phi[a, q] += vector_dot(border, mode)
     return True
 
 
@@ -149,19 +150,8 @@ def secular_root(d, c, s, i, top, g):
     p = min(i, N - 2)
     origin, tau, lo, hi = d[i], half, 0.0, 2.0 * half       # the last root: about the top pole
     for iteration in range(ITERATIONS):
-        psi = dpsi = phi = dphi = 0.0
-        for j in range(p + 1):                      # one division a pole: the loop's cost
-            g[j] = (d[j] - origin) - tau
-            inverse = 1.0 / g[j]
-            t = c[j] * inverse
-            psi += t
-            dpsi += t * inverse
-        for j in range(p + 1, N):
-            g[j] = (d[j] - origin) - tau
-            inverse = 1.0 / g[j]
-            t = c[j] * inverse
-            phi += t
-            dphi += t * inverse
+        psi, dpsi = pole_sums(d[:p + 1], c[:p + 1], origin, tau, g[:p + 1])
+        phi, dphi = pole_sums(d[p + 1:], c[p + 1:], origin, tau, g[p + 1:])
         w = s + psi + phi
         if iteration == 0 and i < N - 1 and w < 0.0:        # above the middle: origin dᵢ₊₁
             origin, tau, lo, hi = d[i + 1], -half, -half, 0.0
@@ -174,6 +164,38 @@ def secular_root(d, c, s, i, top, g):
         step = tau + _middle_way_step(w, g[p], g[p + 1], dpsi, dphi)
         tau = step if lo < step < hi else 0.5 * (lo + hi)
     return math.nan
+
+
+def pole_sums(d, c, origin, tau, g):
+    """(Σ cⱼ/gⱼ, Σ cⱼ/gⱼ²) over the poles d (weights c), gⱼ = (dⱼ − origin) − τ into g:
+    one division a pole, the solve's cost. Compiled with its sums reassociated and IEEE
+    division (`VECTORISED`), on whole arrays (slices: an index from 0 needs no negative
+    wraparound, which would make its loads gathers), its loop runs in SIMD lanes; the
+    terms of each sum share one sign, so their order moves it by rounding only."""
+    s = ds = 0.0
+    for j in range(d.shape[0]):
+        g[j] = (d[j] - origin) - tau
+        inverse = 1.0 / g[j]
+        t = c[j] * inverse
+        s += t
+        ds += t * inverse
+    return s, ds
+
+
+def inverted_slope(c, g):
+    """f′(λ)'s sum Σ cⱼ/gⱼ², g = dⱼ − λ replaced by its inverse (`VECTORISED` alike)."""
+    slope = 0.0
+    for j in range(g.shape[0]):
+        g[j] = 1.0 / g[j]
+        slope += c[j] * g[j] * g[j]
+    return slope
+
+
+# numba's options of the functions above (`compiling.register_jitable`): a sum that may be
+# reassociated, and division without Python's zero check (whose branch keeps a loop
+# scalar): a trial on a pole gives an infinite w, which the bracket bisects away
+VECTORISED = {"fastmath": {"reassoc"}, "error_model": "numpy"}
+pole_sums.jit_options = inverted_slope.jit_options = VECTORISED
 
 
 def _middle_way_step(w, gp, gq, dpsi, dphi):

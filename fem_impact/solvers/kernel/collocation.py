@@ -137,8 +137,7 @@ def nonlinear_forcing(w, z, nr, r_idx, e_idx, phi_r_t, phi_r_inv_t, e_scale, L, 
     and their rates there into gamma, rate (K,). phys (2, reduced coordinates) is scratch,
     no_contact an all-False (K,) mask; u is not modified."""
     x, xd = phys[0], phys[1]
-    to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, x)
-    to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, vel, xd)
+    to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, vel, x, xd)
     q, qd = motion.full_state(L, x, xd)
     acc = motion.accelerations(L, q, qd, u.copy(), False, no_contact, gamma, rate)
     to_modal_into(nr, r_idx, e_idx, phi_r_inv_t, e_scale, acc, f)

@@ -48,9 +48,11 @@ def defer_blas_probe():
 
 
 def register_jitable(modules):
-    """Make every function of `modules` (names) callable from compiled code;
+    """Make every function of `modules` (names) callable from compiled code, with the
+    numba options a function carries as `jit_options` (`arrowhead.VECTORISED`);
     `basis.fill`, which from Python calls a compiled `fill_slot`, runs as
-    `basis.fill_slot` there, and `equations.matmul` as a loop (`_matmul_loop`)."""
+    `basis.fill_slot` there, `equations.matmul` as a loop (`_matmul_loop`) and
+    `equations.matmul_pair` as `vector_pair_matrix`."""
     from numba.extending import overload, register_jitable
     from fem_impact.model import equations
     from fem_impact.solvers.kernel import basis
@@ -62,8 +64,11 @@ def register_jitable(modules):
                     overload(obj, strict=False)(lambda *args: basis.fill_slot)
                 elif obj is equations.matmul:
                     overload(obj)(_matmul_loop)
+                elif obj is equations.matmul_pair:
+                    overload(obj)(lambda a, b, m: equations.vector_pair_matrix)
                 else:       # called from compiled code only: no wrapper for Python or C callers
-                    register_jitable(no_cpython_wrapper=True, no_cfunc_wrapper=True)(obj)
+                    register_jitable(no_cpython_wrapper=True, no_cfunc_wrapper=True,
+                                     **getattr(obj, "jit_options", {}))(obj)
                 obj._jit_registered = True
 
 

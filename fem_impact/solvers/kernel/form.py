@@ -19,7 +19,7 @@ from collections import namedtuple
 import numpy as np
 
 from fem_impact.model.bodies import FlexibleModel
-from fem_impact.model.equations import matmul
+from fem_impact.model.equations import matmul, matmul_pair
 
 COUPLING_ZERO = 1e-12        # |M_rf| below this (relative) is round-off: the mode is decoupled
 PROPORTIONAL = 1e-10         # |off-diagonal TᵀCT| below this (relative) counts as modal damping
@@ -294,10 +294,12 @@ def to_modal_into(nr, r_idx, e_idx, phi_r_inv_t, e_scale, x, eta):
     eta[nr:] = x[e_idx] / e_scale
 
 
-def to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, x):
-    """x = T η into x, for one state (n,); the dense block transposed (`to_modal_into`)."""
-    x[r_idx] = matmul(eta[:nr], phi_r_t)
+def to_physical_into(nr, r_idx, e_idx, phi_r_t, e_scale, eta, vel, x, xd):
+    """x = T η and ẋ = T η̇ into x, xd, for one state (n,): one pass over the dense block,
+    which comes transposed (`to_modal_into`), each sum `matmul`'s in its order."""
+    x[r_idx], xd[r_idx] = matmul_pair(eta[:nr], vel[:nr], phi_r_t)
     x[e_idx] = eta[nr:] * e_scale
+    xd[e_idx] = vel[nr:] * e_scale
 
 
 def to_physical(F, eta):

@@ -141,7 +141,8 @@ def source_stamp() -> str:
     """A hash of the kernel's sources and numpy's version, read once per process."""
     digest = hashlib.sha256()
     # and how the modules built ahead are stored (`aot`: a change there starts a new folder)
-    for name in MODULES + ("fem_impact.solvers.kernel.refcounts", "fem_impact.solvers.kernel.aot"):
+    for name in MODULES + ("fem_impact.solvers.kernel.refcounts", "fem_impact.solvers.kernel.aot",
+                           "fem_impact.solvers.kernel.compiling"):
         digest.update(Path(importlib.import_module(name).__file__).read_bytes())
     import numpy
     digest.update(numpy.__version__.encode())

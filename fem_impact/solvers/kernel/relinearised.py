@@ -107,15 +107,15 @@ def steps_per_split(system):
     return STEPS_PER_SPLIT if min(margins.values(), default=1.0) >= SHARED_SPLIT_MARGIN else 1
 
 
-def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compiled=False):
-    """Integrate a clamped-frame scene from its initial state and the contacts `active` at
-    t = 0 (as `kernel.run`), each call of `entry` (`driver.run_kernel`, compiled or not)
-    taking up to `steps_per_split` steps split at the middle of its first. Returns its
-    `KernelTrajectory`."""
+def run_relinearised(system, form, rtol, active, t_end, max_steps, entry, compiled=False, start=None):
+    """Integrate a clamped-frame scene from its initial state (or the physical [x, ẋ]
+    `start`) and the contacts `active` at t = 0 (as `kernel.run`), each call of `entry`
+    (`driver.run_kernel`, compiled or not) taking up to `steps_per_split` steps split at
+    the middle of its first. Returns its `KernelTrajectory`."""
     from fem_impact.solvers.kernel import _record, refuse_overdamped
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
     L, nf, K = system.layout, system.nfree, form.beta.shape[0]
-    y0 = system.initial_state()
+    y0 = system.initial_state() if start is None else start
     x, xd = y0[:nf].copy(), y0[nf:2 * nf].copy()
     active, ever, memory, u0 = active.copy(), bool(active.any()), form.memory0.copy(), np.zeros(K)
     t, h, damping, viscous, code = 0.0, 0.0, 0.0, 0.0, ctl.END_STEPS

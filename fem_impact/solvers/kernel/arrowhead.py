@@ -155,7 +155,7 @@ def secular_root(d, c, s, i, top, g):
         w = s + psi + phi
         if iteration == 0 and i < N - 1 and w < 0.0:        # above the middle: origin dᵢ₊₁
             origin, tau, lo, hi = d[i + 1], -half, -half, 0.0
-        if abs(w) <= 16.0 * _EPS * (s + phi - psi + abs(tau) * (dpsi + dphi)):
+        if math.isfinite(w) and abs(w) <= 16.0 * _EPS * (s + phi - psi + abs(tau) * (dpsi + dphi)):
             return origin + tau
         if w < 0.0:
             lo = tau
@@ -193,7 +193,8 @@ def inverted_slope(c, g):
 
 # numba's options of the functions above (`compiling.register_jitable`): a sum that may be
 # reassociated, and division without Python's zero check (whose branch keeps a loop
-# scalar): a trial on a pole gives an infinite w, which the bracket bisects away
+# scalar): a trial on a pole (the bracket excludes the poles, so only by a bug) would give
+# an infinite w, which `secular_root` never accepts and bisects away
 VECTORISED = {"fastmath": {"reassoc"}, "error_model": "numpy"}
 pole_sums.jit_options = inverted_slope.jit_options = VECTORISED
 

@@ -18,16 +18,17 @@ import numpy as np
 MAX_STEPS = 1_000_000
 
 
-def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
-    """Integrate `system` (its `kernel.form.build_form`) from t = 0 to the first of:
-    separated for good, t_end (s); a clamped frame is re-split at its own configuration as
-    the run goes (`relinearised`)."""
+def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS, start=None):
+    """Integrate `system` (its `kernel.form.build_form`) from its initial state (or the
+    physical [x, ẋ] `start`) at t = 0 to the first of: separated for good (a nonlinear
+    scene's loop asks only once a contact has been active: `continuation`), t_end (s); a
+    clamped frame is re-split at its own configuration as the run goes (`relinearised`)."""
     from fem_impact.solvers.kernel import jit as jitting
     from fem_impact.solvers.kernel.form import to_modal
     from fem_impact.solvers.kernel.trajectory import KernelTrajectory
     compiled = jitting.use_compiled(jit, form.linear)
     refuse_overdamped(system, form)
-    y0 = system.initial_state()
+    y0 = system.initial_state() if start is None else start
     n = system.nfree
     eta, vel = to_modal(form, y0[:n]), to_modal(form, y0[n:2 * n])
     active = np.array(initially, dtype=np.bool_)
@@ -38,7 +39,7 @@ def run(system, form, rtol, initially, t_end, jit="auto", max_steps=MAX_STEPS):
         from fem_impact.solvers.kernel.relinearised import run_relinearised
         with single_threaded_for(form.n):          # its splits repeat O(n³) calls: blas.py
             return run_relinearised(system, form, float(rtol), active, float(t_end), int(max_steps),
-                                    nonlinear_entry(compiled), compiled)
+                                    nonlinear_entry(compiled), compiled, start=y0)
     else:
         output = _run_nonlinear(form, system.layout, eta, vel, active, float(t_end), float(rtol),
                                 int(max_steps), compiled)

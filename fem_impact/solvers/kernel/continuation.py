@@ -67,18 +67,9 @@ class _Resumed:
 def _resumed_run(system, traj, duration):
     """The kernel's run of `system` from the end state of `traj` for `duration` (s), no
     contact active and none ever was (a `KernelTrajectory` from t = 0)."""
-    from fem_impact.solvers.kernel import _run_nonlinear, nonlinear_entry
-    from fem_impact.solvers.kernel.relinearised import run_relinearised
-    from fem_impact.solvers.kernel.trajectory import KernelTrajectory
+    from fem_impact.solvers.kernel import run
     form = traj.form._replace(memory0=traj.memory_end)
     inactive = np.zeros(form.beta.shape[0], dtype=np.bool_)
-    max_steps = system.scene.solver.max_steps
-    if np.isfinite(form.coupled_period):
-        from fem_impact.solvers.blas import single_threaded_for
-        end = traj.state_row(traj.steps)[:2 * system.nfree]
-        with single_threaded_for(form.n):
-            return run_relinearised(system, form, traj.rtol, inactive, duration, max_steps,
-                                    nonlinear_entry(traj.compiled), traj.compiled, start=end)
-    output = _run_nonlinear(form, system.layout, traj.eta_end, traj.vel_end, inactive, duration,
-                            traj.rtol, max_steps, traj.compiled)
-    return KernelTrajectory(form, output, traj.rtol, traj.compiled)
+    end = traj.state_row(traj.steps)[:2 * system.nfree]
+    return run(system, form, traj.rtol, inactive, duration, traj.compiled, system.scene.solver.max_steps,
+               start=end)

@@ -137,3 +137,18 @@ def test_reference_solve_times_both_solves():
     for row in rows:
         assert all(float(x) > 0 for x in row[2:5])
         assert abs(float(row[5]) - float(row[7])) < 1e-9
+
+
+@pytest.mark.timeout(120)
+def test_secular_sums_times_both_compilations():
+    """`benchmarks/secular_sums.py --counts 30 --repeats 1`: both CPU times, their ratio,
+    and sums that agree to rounding (1e-12: reassociating sums of one sign moves them by a
+    few ε). Shape only, never a speed."""
+    pytest.importorskip("numba")
+    out = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "secular_sums.py"), "--counts", "30",
+                          "--repeats", "1"], capture_output=True, text=True, timeout=110,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.returncode == 0, out.stderr
+    rows = [line.split() for line in out.stdout.splitlines()[2:]]
+    assert [r[0] for r in rows] == ["30"]
+    assert all(float(x) > 0 for x in rows[0][1:4]) and float(rows[0][4]) < 1e-12
